@@ -149,7 +149,27 @@ fn scipy_comparison(exp: &Experiment, start: &[f64], rust: &OeReport, rust_secs:
     );
 }
 
+/// Instruction-count mode: `AUV_BENCH_FITS=N` runs N output-error fits of the 1,200-sample
+/// problem and exits. Under `valgrind --tool=cachegrind`, the difference of the instruction
+/// totals of two fit counts over their difference is the instructions per fit, independent
+/// of the machine's load.
+fn count_mode(fits: usize) {
+    let exp = data(1200);
+    let model = NamedModel::by_name("steering", std::slice::from_ref(&exp), Some(1.5)).unwrap();
+    let s = start(&exp);
+    for _ in 0..fits {
+        black_box(fit(&model, &exp, &s));
+    }
+}
+
 fn main() {
+    if let Some(n) = std::env::var("AUV_BENCH_FITS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+    {
+        count_mode(n);
+        return;
+    }
     if !std::env::args().any(|a| a == "--bench") {
         ci_variant();
         return;

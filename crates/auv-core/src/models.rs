@@ -60,6 +60,12 @@ pub trait Parametric<const NX: usize, const NU: usize>: Dynamics<NX, NU> {
     /// # Panics
     /// When `out` is shorter than [`Parametric::n_params`].
     fn params_into(&self, out: &mut [f64]);
+    /// True when `f_with_params(x, u, theta)` is affine in `x` and `u` for every `theta`
+    /// (`x' = A(theta) x + B(theta) u + c(theta)`): a linear time-invariant model, which
+    /// identification simulates exactly instead of integrating it. Default `false`.
+    fn is_affine(&self) -> bool {
+        false
+    }
     /// Sets every parameter from `theta` (length [`Parametric::n_params`], finite values).
     fn set_params(&mut self, theta: &[f64]) -> Result<(), Error>;
     /// `x' = f(x, u; theta)`, with `theta.len() == n_params()`.
@@ -83,9 +89,13 @@ pub(crate) fn check_finite(names: &[&'static str], values: &[f64]) -> Result<(),
 /// fields and an inherent `fn rhs<T: Real>(&self, x, u, theta: &[T])`.
 ///
 /// Generates `PARAM_NAMES`, `params()`, [`Parametric`], [`Dynamics`] (the RHS at the model's
-/// own parameters) and [`crate::System`].
+/// own parameters) and [`crate::System`]. `affine: true` declares the RHS affine in `x` and
+/// `u` ([`Parametric::is_affine`]; a test checks every declaration).
 macro_rules! parametric_model {
-    ($ty:ident, $name:literal, $nx:literal, $nu:literal, [$($field:ident),+ $(,)?]) => {
+    (
+        $ty:ident, $name:literal, $nx:literal, $nu:literal, [$($field:ident),+ $(,)?],
+        affine: $affine:literal $(,)?
+    ) => {
         impl $ty {
             /// Model name, as addressed by the CLI and in reports.
             pub const NAME: &'static str = $name;
@@ -100,6 +110,9 @@ macro_rules! parametric_model {
         impl $crate::models::Parametric<$nx, $nu> for $ty {
             fn param_names(&self) -> &'static [&'static str] {
                 Self::PARAM_NAMES
+            }
+            fn is_affine(&self) -> bool {
+                $affine
             }
             fn params_into(&self, out: &mut [f64]) {
                 let p = self.params();

@@ -3,12 +3,13 @@
 //! Identification of underwater vehicle dynamics from logged data: measured experiments
 //! ([`data`]), linear and constrained least squares ([`lsq`], [`constrained`]), equation error
 //! ([`equation_error`]), the HUGIN black-box start ([`hugin`]), Gauss-Newton output error with
-//! exact sensitivities ([`oe`]), validation ([`validate`]) and reports ([`report`]).
+//! exact sensitivities ([`oe`]; affine models are simulated exactly, [`affine`]), validation ([`validate`]) and reports ([`report`]).
 //!
 //! Models implement [`model::OeModel`]; the decoupled models of auv-core are adapted in
 //! [`models`]. The library does no I/O: it parses text it is given and returns strings.
 #![warn(missing_docs)]
 
+pub mod affine;
 pub mod constrained;
 pub mod data;
 pub mod derivative;

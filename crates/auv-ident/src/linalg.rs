@@ -171,6 +171,58 @@ pub fn d2c_zoh(
     ))
 }
 
+/// The triangular factor `R` of the Householder QR of the `m x n` matrix `a` (column-major,
+/// overwritten), as an `n x n` upper-triangular matrix (rows past `m` zero). Plain loops over
+/// contiguous columns: for the tall, skinny Jacobians of output error (thousands of rows, a
+/// few columns) this is one pass per column with no blocking or scaling overhead. Unscaled
+/// norms: entries must stay below about 1e150 in magnitude.
+pub fn householder_r(a: &mut [f64], m: usize, n: usize) -> DMatrix<f64> {
+    assert_eq!(a.len(), m * n, "column-major m x n");
+    let mut r = DMatrix::zeros(n, n);
+    for k in 0..n.min(m) {
+        let (done, rest) = a.split_at_mut((k + 1) * m);
+        let v = &mut done[k * m + k..(k + 1) * m];
+        let alpha = dot(v, v).sqrt();
+        if alpha > 0.0 {
+            // v = x - beta e1 with beta = -sign(x0) |x|; H = I - 2 v v^T / (v^T v).
+            let beta = if v[0] > 0.0 { -alpha } else { alpha };
+            v[0] -= beta;
+            let vv = 2.0 / dot(v, v);
+            for (j, col) in rest.chunks_exact_mut(m).enumerate() {
+                let c = &mut col[k..];
+                let s = vv * dot(v, c);
+                c.iter_mut().zip(v.iter()).for_each(|(c, v)| *c -= s * v);
+                r[(k, k + 1 + j)] = c[0];
+            }
+            r[(k, k)] = beta;
+        } else {
+            for (j, col) in rest.chunks_exact(m).enumerate() {
+                r[(k, k + 1 + j)] = col[k];
+            }
+        }
+    }
+    r
+}
+
+/// `a . b` with four partial sums (vectorisable; deterministic, though not the same
+/// rounding as a sequential sum).
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let tail: f64 = ca
+        .remainder()
+        .iter()
+        .zip(cb.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
+    for (x, y) in ca.zip(cb) {
+        for l in 0..4 {
+            acc[l] += x[l] * y[l];
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -199,5 +251,34 @@ mod tests {
             d2c_zoh(&neg, &b, 1.0),
             Err(Error::NoRealLogarithm { re, .. }) if (re + 0.5).abs() < 1e-12
         ));
+    }
+
+    /// `R` of a tall matrix against the normal equations (`R^T R = A^T A`) and against
+    /// nalgebra's QR (the same `|R_ij|`, signs per row aside).
+    #[test]
+    fn householder_r_of_a_tall_matrix() {
+        let (m, n) = (57, 5);
+        let a = DMatrix::from_fn(m, n, |i, j| {
+            ((i * 7 + j * 13) % 11) as f64 - 5.0 + 0.1 * j as f64
+        });
+        let mut col: Vec<f64> = a.as_slice().to_vec();
+        let r = householder_r(&mut col, m, n);
+        let ata = a.transpose() * &a;
+        let rtr = r.transpose() * &r;
+        assert!((rtr - &ata).amax() <= 1e-12 * ata.amax());
+        let r2 = a.qr().r();
+        for i in 0..n {
+            for j in 0..n {
+                assert!((r[(i, j)].abs() - r2[(i, j)].abs()).abs() <= 1e-12 * ata.amax().sqrt());
+                if j < i {
+                    assert_eq!(r[(i, j)], 0.0);
+                }
+            }
+        }
+        // Fewer rows than columns: the rows past m stay zero.
+        let mut short = vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0];
+        let r = householder_r(&mut short, 2, 3);
+        assert_eq!(r.row(2).iter().copied().collect::<Vec<_>>(), vec![0.0; 3]);
+        assert!((r[(0, 0)].abs() - 5f64.sqrt()).abs() < 1e-15);
     }
 }

@@ -125,6 +125,14 @@ pub trait OeModel: Equations<f64> + Equations<Dual> + Send + Sync {
             .filter(|n| matches!(n.as_str(), "psi" | "phi" | "theta"))
             .collect()
     }
+    /// True when, for every parameter value, `f` and `h` are affine in the state and the
+    /// inputs and `f` does not depend on time: `x' = A(p) x + B(p) u + c(p)`,
+    /// `y = C(p) x + D(p) u + e(p)`. Such a model is simulated exactly ([`crate::affine`])
+    /// instead of integrated. Default `false`; a wrapper that adds a nonlinearity (a
+    /// saturation, a delay) must leave it `false`.
+    fn is_affine(&self) -> bool {
+        false
+    }
 }
 
 macro_rules! forward_model {
@@ -163,6 +171,9 @@ macro_rules! forward_model {
             }
             fn angle_outputs(&self) -> Vec<String> {
                 (**self).angle_outputs()
+            }
+            fn is_affine(&self) -> bool {
+                (**self).is_affine()
             }
         }
     };

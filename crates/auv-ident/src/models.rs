@@ -174,6 +174,10 @@ where
             .map(|((n, v), &(lo, hi))| ParamSpec::bounded(*n, v, lo, hi))
             .collect()
     }
+    /// The outputs are states, so the model is affine when the core model's RHS is.
+    fn is_affine(&self) -> bool {
+        self.model.is_affine()
+    }
 }
 
 /// A model addressed by name, holding its core model type (so a fit can be written back as
@@ -474,5 +478,8 @@ impl OeModel for NamedModel {
     }
     fn angle_outputs(&self) -> Vec<String> {
         each!(self, m => m.angle_outputs())
+    }
+    fn is_affine(&self) -> bool {
+        each!(self, m => m.is_affine())
     }
 }

@@ -25,7 +25,6 @@ use crate::error::{Error, Result};
 use crate::model::{OeModel, ParamSpec, dims, input_coupled_params};
 use crate::sim::{self, Direction, InputTable};
 use auv_core::integrate::StepControl;
-use faer::Mat;
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
@@ -188,14 +187,47 @@ struct ExpData {
     dirs: Vec<Direction>,
 }
 
+/// The QR factorisation of an evaluation's sensitivity matrix `J = Q R`.
+#[derive(Debug, Clone)]
+struct Factors {
+    /// `Q^T r`.
+    qtr: DVector<f64>,
+    /// Column norms of `J`.
+    dcol: DVector<f64>,
+    /// `R` (`n x n`, upper triangular).
+    rn: DMatrix<f64>,
+}
+
+impl Evaluation {
+    /// The factorisation (computed with the sensitivities).
+    fn factors(&self) -> Result<&Factors> {
+        self.factors.as_ref().ok_or(Error::DimensionMismatch {
+            what: "sensitivities of a cost-only evaluation",
+            expected: self.n,
+            got: 0,
+        })
+    }
+
+    /// Column `j` of the sensitivity matrix.
+    fn col(&self, j: usize) -> &[f64] {
+        let m = self.r.len();
+        &self.j[j * m..(j + 1) * m]
+    }
+}
+
 struct Evaluation {
     /// Weighted residuals `sqrt(w) (y - yhat)`.
     r: Vec<f64>,
-    /// Weighted output sensitivities `sqrt(w) dyhat/dvartheta`, `m x n`.
-    j: Mat<f64>,
+    /// Weighted output sensitivities `sqrt(w) dyhat/dvartheta`, `m x n` column-major
+    /// (`m = r.len()`; empty for a cost-only evaluation).
+    j: Vec<f64>,
+    /// Unknowns `n` (columns of `j`).
+    n: usize,
     /// Channel of each residual.
     chan: Vec<usize>,
     cost: f64,
+    /// The QR factorisation of `j` (with the sensitivities only).
+    factors: Option<Factors>,
 }
 
 /// The output-error solver; one [`OeSolver::next_iter`] per Gauss-Newton iteration.
@@ -343,9 +375,11 @@ impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
             sigma,
             eval: Evaluation {
                 r: Vec::new(),
-                j: Mat::zeros(0, 0),
+                j: Vec::new(),
+                n: 0,
                 chan: Vec::new(),
                 cost: 0.0,
+                factors: None,
             },
             iteration: 0,
             records: Vec::new(),
@@ -357,9 +391,9 @@ impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
         };
         s.eval = s.evaluate(&s.vars.clone())?;
         let names = s.unknown_names();
-        let (_, _, rn) = qr_parts(&s.eval)?;
-        check_rank(&rn, &names)?;
-        let g = gradient_norm(&s.eval);
+        let f = s.eval.factors()?;
+        check_rank(&f.rn, &names)?;
+        let g = gradient_norm(&f.rn, &f.qtr);
         s.records.push(IterationRecord {
             iteration: 0,
             cost: s.eval.cost,
@@ -398,9 +432,12 @@ impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
         let n = vars.len();
         let ny = self.ny;
         let sw: Vec<f64> = self.sigma.iter().map(|s| 1.0 / s).collect();
-        let mut r = Vec::new();
-        let mut chan = Vec::new();
-        let mut rows: Vec<(usize, usize, usize)> = Vec::new(); // (exp, sample, channel)
+        let samples: usize = self.exps.iter().map(|e| e.t.len() * ny).sum();
+        let mut r = Vec::with_capacity(samples);
+        let mut chan = Vec::with_capacity(samples);
+        // Per residual: experiment, index of its first sensitivity in the simulation's `dy`,
+        // weight.
+        let mut rows: Vec<(usize, usize, f64)> = Vec::with_capacity(samples);
         let mut sims = Vec::with_capacity(self.exps.len());
         for e in &self.exps {
             let mut x0 = e.x0_base.clone();
@@ -427,20 +464,26 @@ impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
                     if ym.is_finite() {
                         r.push(sw[c] * (ym - s.y[k * ny + c]));
                         chan.push(c);
-                        rows.push((ei, k, c));
+                        rows.push((ei, (k * ny + c) * s.nd, sw[c]));
                     }
                 }
             }
         }
-        let mut j = Mat::<f64>::zeros(if jacobian { r.len() } else { 0 }, n);
-        for (row, &(ei, k, c)) in rows.iter().enumerate().filter(|_| jacobian) {
-            let e = &self.exps[ei];
-            let s = &sims[ei];
-            for q in 0..nf {
-                j[(row, q)] = sw[c] * s.sensitivity(k, c, q);
-            }
-            for q in 0..e.x0_free.len() {
-                j[(row, e.x0_col + q)] = sw[c] * s.sensitivity(k, c, nf + q);
+        // Column by column: the parameters, then each experiment's free initial states
+        // (zero in the other experiments' rows).
+        let mut j = Vec::with_capacity(if jacobian { r.len() * n } else { 0 });
+        for q in (0..n).filter(|_| jacobian) {
+            for &(ei, at, w) in &rows {
+                let e = &self.exps[ei];
+                let d = if q < nf {
+                    q
+                } else if (e.x0_col..e.x0_col + e.x0_free.len()).contains(&q) {
+                    nf + q - e.x0_col
+                } else {
+                    j.push(0.0);
+                    continue;
+                };
+                j.push(w * sims[ei].dy[at + d]);
             }
         }
         let cost: f64 = r.iter().map(|v| v * v).sum();
@@ -449,7 +492,18 @@ impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
                 iteration: self.iteration,
             });
         }
-        Ok(Evaluation { r, j, chan, cost })
+        let mut ev = Evaluation {
+            r,
+            j,
+            n: if jacobian { n } else { 0 },
+            chan,
+            cost,
+            factors: None,
+        };
+        if jacobian {
+            ev.factors = Some(qr_parts(&ev));
+        }
+        Ok(ev)
     }
 
     /// [`Self::evaluate_with`] with the sensitivities.
@@ -466,11 +520,11 @@ impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
         if self.iteration >= self.params.max_iterations {
             return Ok(self.stop(TerminationReason::MaxIterations));
         }
-        let g_norm = gradient_norm(&self.eval);
-        if scaled_gradient(&self.eval) < self.params.gradient_tolerance {
+        let Factors { qtr, dcol, rn } = self.eval.factors()?.clone();
+        let g_norm = gradient_norm(&rn, &qtr);
+        if scaled_gradient(&self.eval, &rn, &qtr, &dcol) < self.params.gradient_tolerance {
             return Ok(self.stop(TerminationReason::GradientConverged));
         }
-        let (qtr, dcol, rn) = qr_parts(&self.eval)?;
         let n = self.vars.len();
         loop {
             let delta = damped_step(&rn, &qtr, &dcol, self.lambda);
@@ -607,7 +661,7 @@ impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
     /// The report at the current point (normally after [`OeSolver::next_iter`] returned a
     /// reason).
     pub fn finish(self) -> Result<OeReport> {
-        let (_, _, rn) = qr_parts(&self.eval)?;
+        let rn = self.eval.factors()?.rn.clone();
         let names = self.unknown_names();
         check_rank(&rn, &names)?;
         let n = self.vars.len();
@@ -792,27 +846,18 @@ fn initial_sigma(w: &Weights, outputs: &[String], exps: &[ExpData], ny: usize) -
 
 /// `Q^T r` (first `n` entries), column norms of `J`, and `R` of the QR factorisation of the
 /// weighted Jacobian.
-fn qr_parts(ev: &Evaluation) -> Result<(DVector<f64>, DVector<f64>, DMatrix<f64>)> {
-    let (m, n) = (ev.j.nrows(), ev.j.ncols());
-    let qr = ev.j.qr();
-    let r = qr.thin_R();
-    let rn = DMatrix::from_fn(n, n, |i, j| if j >= i { r[(i, j)] } else { 0.0 });
-    let q = qr.compute_thin_Q();
-    let mut qtr = DVector::zeros(n);
-    for j in 0..n {
-        let mut s = 0.0;
-        for i in 0..m {
-            s += q[(i, j)] * ev.r[i];
-        }
-        qtr[j] = s;
-    }
-    let dcol = DVector::from_fn(n, |j, _| {
-        (0..m)
-            .map(|i| ev.j[(i, j)] * ev.j[(i, j)])
-            .sum::<f64>()
-            .sqrt()
-    });
-    Ok((qtr, dcol, rn))
+/// `R` of `J = Q R`, `Q^T r` and the column norms of `J`, from one Householder QR of the
+/// augmented `[J | r]`: its last column's first `n` entries are `Q^T r` (no `Q` is formed).
+fn qr_parts(ev: &Evaluation) -> Factors {
+    let (m, n) = (ev.r.len(), ev.n);
+    let mut aug = Vec::with_capacity(m * (n + 1));
+    aug.extend_from_slice(&ev.j);
+    aug.extend_from_slice(&ev.r);
+    let dcol = DVector::from_fn(n, |j, _| crate::linalg::dot(ev.col(j), ev.col(j)).sqrt());
+    let r = crate::linalg::householder_r(&mut aug, m, n + 1);
+    let rn = r.view((0, 0), (n, n)).into_owned();
+    let qtr = DVector::from_fn(n, |i, _| r[(i, n)]);
+    Factors { qtr, dcol, rn }
 }
 
 fn check_rank(rn: &DMatrix<f64>, names: &[String]) -> Result<()> {
@@ -881,33 +926,32 @@ fn damped_step(
         .unwrap_or_else(|| DVector::zeros(n))
 }
 
-fn gradient_norm(ev: &Evaluation) -> f64 {
-    let (m, n) = (ev.j.nrows(), ev.j.ncols());
-    (0..n)
-        .map(|j| {
-            let g: f64 = (0..m).map(|i| ev.j[(i, j)] * ev.r[i]).sum::<f64>() * 2.0;
-            g * g
-        })
-        .sum::<f64>()
-        .sqrt()
+/// `J^T r = R^T Q^T r` (`J = Q R`), from the factorisation instead of another pass over `J`.
+fn jt_r(rn: &DMatrix<f64>, qtr: &DVector<f64>) -> DVector<f64> {
+    rn.tr_mul(qtr)
 }
 
-/// `max_j |J_j . r| / (|J_j| |r|)`.
-fn scaled_gradient(ev: &Evaluation) -> f64 {
-    let (m, n) = (ev.j.nrows(), ev.j.ncols());
-    let rn = ev.r.iter().map(|v| v * v).sum::<f64>().sqrt();
-    if rn == 0.0 {
+/// `|grad cost| = 2 |J^T r|`.
+fn gradient_norm(rn: &DMatrix<f64>, qtr: &DVector<f64>) -> f64 {
+    2.0 * jt_r(rn, qtr).norm()
+}
+
+/// `max_j |J_j . r| / (|J_j| |r|)` (`dcol` the column norms of `J`).
+fn scaled_gradient(
+    ev: &Evaluation,
+    rn: &DMatrix<f64>,
+    qtr: &DVector<f64>,
+    dcol: &DVector<f64>,
+) -> f64 {
+    let r_norm = crate::linalg::dot(&ev.r, &ev.r).sqrt();
+    if r_norm == 0.0 {
         return 0.0;
     }
-    (0..n)
+    let g = jt_r(rn, qtr);
+    (0..ev.n)
         .map(|j| {
-            let (mut dot, mut nn) = (0.0, 0.0);
-            for i in 0..m {
-                dot += ev.j[(i, j)] * ev.r[i];
-                nn += ev.j[(i, j)] * ev.j[(i, j)];
-            }
-            if nn > 0.0 {
-                dot.abs() / (nn.sqrt() * rn)
+            if dcol[j] > 0.0 {
+                g[j].abs() / (dcol[j] * r_norm)
             } else {
                 0.0
             }

@@ -1,9 +1,10 @@
 //! Free-run simulation of a model over an experiment's logged inputs, with exact forward
 //! sensitivities.
 //!
-//! The inputs are held between samples (zero-order hold, as a logged command is); the
-//! integrator ([`auv_core::integrate::Dopri5`], driven by [`auv_core::integrate::simulate`])
-//! ends its steps where an input changes and reports the state exactly at the (non-uniform)
+//! The inputs are held between samples (zero-order hold, as a logged command is). An affine
+//! model ([`OeModel::is_affine`]) is solved exactly ([`crate::affine`]); any other is
+//! integrated: the integrator ([`auv_core::integrate::Dopri5`], driven by
+//! [`auv_core::integrate::simulate`]) ends its steps where an input changes and reports the state exactly at the (non-uniform)
 //! sample times by dense output.
 //!
 //! Sensitivities: for each direction `d` (a parameter `p_j` or an initial state `x0_i`) the
@@ -266,6 +267,12 @@ pub fn simulate_with_inputs<M: OeModel + ?Sized>(
         rhs_evals: 0,
     };
     if n == 0 {
+        return Ok(sim);
+    }
+    let max_steps = control.max_steps;
+    if model.is_affine()
+        && crate::affine::simulate(model, &d, t, table, p, x0, dirs, max_steps, &mut sim)?
+    {
         return Ok(sim);
     }
     let sys = SensSystem {

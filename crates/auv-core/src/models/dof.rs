@@ -104,7 +104,7 @@ pub struct Dof {
     pub g: f64,
 }
 
-parametric_model!(Dof, "dof", 1, 1, [m, d1, d2, g]);
+parametric_model!(Dof, "dof", 1, 1, [m, d1, d2, g], affine: false);
 
 impl Dof {
     /// Every parameter is finite and `m` is positive.

@@ -42,7 +42,7 @@ pub struct FinLateral {
     pub b4: f64,
 }
 
-parametric_model!(FinLateral, "lateral", 2, 4, [a1, b1, b2, b3, b4]);
+parametric_model!(FinLateral, "lateral", 2, 4, [a1, b1, b2, b3, b4], affine: true);
 
 impl FinLateral {
     /// State names, in state order.
@@ -97,7 +97,8 @@ parametric_model!(
     "longitudinal",
     3,
     4,
-    [c1, c2, d1, d2, d3, d4]
+    [c1, c2, d1, d2, d3, d4],
+    affine: true
 );
 
 impl FinLongitudinal {

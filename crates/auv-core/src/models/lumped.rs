@@ -38,7 +38,14 @@ pub struct Steering {
     pub b2: f64,
 }
 
-parametric_model!(Steering, "steering", 3, 1, [a11, a12, a21, a22, b1, b2]);
+parametric_model!(
+    Steering,
+    "steering",
+    3,
+    1,
+    [a11, a12, a21, a22, b1, b2],
+    affine: true
+);
 
 impl Steering {
     /// State names, in state order.
@@ -113,7 +120,8 @@ parametric_model!(
     "diving",
     4,
     1,
-    [c11, c12, c13, c21, c22, c23, d1, d2]
+    [c11, c12, c13, c21, c22, c23, d1, d2],
+    affine: true
 );
 
 impl Diving {
@@ -161,7 +169,7 @@ pub struct Speed {
     pub T_nn: f64,
 }
 
-parametric_model!(Speed, "speed", 1, 1, [X_u, X_uu, T_nn]);
+parametric_model!(Speed, "speed", 1, 1, [X_u, X_uu, T_nn], affine: false);
 
 impl Speed {
     /// State names, in state order.

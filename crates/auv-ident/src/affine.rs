@@ -1,0 +1,575 @@
+//! Exact simulation of affine time-invariant models, with their sensitivities.
+//!
+//! A model that declares itself affine ([`OeModel::is_affine`]) is `x' = A x + B u + c`,
+//! `y = C x + D u + e`, every matrix a function of the parameters `p`, with the inputs held
+//! between samples (zero-order hold). Its matrices, and their derivatives along every
+//! sensitivity direction, are read off the model's own equations with [`Dual`] numbers: one
+//! evaluation at the origin and one per unit state and per unit input, exact for an affine
+//! map ([`AffineForm::new`]).
+//!
+//! Over an interval of length `h` with a constant input, the state and its sensitivities,
+//! `z = [x, S_1, ..., S_nd]`, obey the linear system `z' = Ã z + g` with the block lower
+//! triangular `Ã = [[A, 0], [A_d, A]]` and `g = [B u + c; B_d u + c_d]` (`A_d = dA/dd`), whose
+//! solution is the series
+//!
+//! ```text
+//! z(h) = z(0) + sum_{m >= 1} h^m / m! Ã^(m-1) w,    w = Ã z(0) + g,
+//! ```
+//!
+//! evaluated by Horner's rule. The series is cut after the first `M` terms with
+//! `(rho h)^M / M! <= 1e-13`, `rho = ||A||_inf`: the first omitted term relative to the
+//! increment, for the state and (one order slower, because of the coupling blocks `A_d`)
+//! for the sensitivities; intervals with `rho h > 1` are split into equal parts. The
+//! truncation error is so some 1e-13 of the increment per interval, seven orders below the
+//! integration tolerance of the general path ([`crate::sim::default_step_control`]), and the
+//! same `M` serves with and without sensitivities, so both give the same states.
+//!
+//! The state and its sensitivities are stored per state component, `[x_i, S_1i, ...,
+//! S_nd,i]` padded to a lane width, so one product with `Ã` is `nx^2` fixed-size
+//! multiply-adds over all directions at once; the kernel is compiled for each state count up
+//! to [`MAX_STATES`] and each lane width, and for the best instruction set of the CPU
+//! (runtime dispatch; no fused multiply-add, so every CPU computes the same bits). Larger
+//! models, or more than 15 directions, go to the integrator.
+
+use crate::error::{Error, Result};
+use crate::model::{Dims, OeModel};
+use crate::sim::{Direction, InputTable, Simulation};
+use auv_core::Dual;
+
+/// Truncation tolerance of the series, relative to the increment over one interval.
+const SERIES_TOL: f64 = 1e-13;
+
+/// Lane widths: value plus sensitivity directions, padded to one of these.
+const WIDTHS: [usize; 4] = [4, 8, 12, 16];
+
+/// Series terms at most: `rho h <= 1` needs 16 for `SERIES_TOL`.
+const MAX_TERMS: usize = 17;
+
+/// `INV[m] = 1 / m` (`INV[0]` unused).
+const INV: [f64; MAX_TERMS + 2] = {
+    let mut a = [0.0; MAX_TERMS + 2];
+    let mut m = 1;
+    while m < MAX_TERMS + 2 {
+        a[m] = 1.0 / m as f64;
+        m += 1;
+    }
+    a
+};
+
+/// The most states the exact simulator is compiled for.
+pub const MAX_STATES: usize = 6;
+
+/// The matrices of an affine model at one parameter value and their derivatives along the
+/// sensitivity directions, in lanes of `width`: lane 0 a value, lane `1 + d` its derivative
+/// along direction `d` (zero for an initial-state direction).
+#[derive(Debug, Clone, PartialEq)]
+pub struct AffineForm {
+    nx: usize,
+    nu: usize,
+    ny: usize,
+    nd: usize,
+    width: usize,
+    /// `||A||_inf`, 1/s.
+    rho: f64,
+    /// `A`, row-major `nx x nx`: acts on the values and the sensitivities alike.
+    a: Vec<f64>,
+    /// `dA/dd` in lanes, `[i][j]` (lane 0 zero): acts on the value only (the coupling of
+    /// `S_d` to `x`).
+    da: Vec<f64>,
+    /// `[B | c]` and derivatives in lanes, `[i][q]`: `q < nu` an input, `q = nu` the
+    /// constant.
+    bc: Vec<f64>,
+    /// `C` (row-major `ny x nx`), acting on values and sensitivities alike.
+    c: Vec<f64>,
+    /// `[dC/dd | D | e]` in lanes, `[c][k]` (`k < nx`: lane 0 zero), and the entries
+    /// `(c, k)` nonzero in some lane.
+    cde: Vec<f64>,
+    cde_nz: Vec<(usize, usize)>,
+}
+
+/// The model's `f` and `h` at the origin, at each unit state and at each unit input.
+struct UnitEvaluations {
+    /// `f[k][i]`: column `k < nx` the unit state `e_k`, then the unit inputs, then the
+    /// origin.
+    f: Vec<Vec<Dual>>,
+    h: Vec<Vec<Dual>>,
+}
+
+impl UnitEvaluations {
+    fn new<M: OeModel + ?Sized>(model: &M, d: &Dims, p: &[Dual]) -> Self {
+        let w = d.nx + d.nu + 1;
+        let mut f = vec![vec![Dual::default(); d.nx]; w];
+        let mut h = vec![vec![Dual::default(); d.ny]; w];
+        let mut x = vec![Dual::cst(0.0); d.nx];
+        let mut u = vec![Dual::cst(0.0); d.nu];
+        for k in 0..w {
+            if k < d.nx {
+                x[k] = Dual::cst(1.0);
+            } else if k < d.nx + d.nu {
+                u[k - d.nx] = Dual::cst(1.0);
+            }
+            <M as crate::model::Equations<Dual>>::rhs(model, 0.0, &x, &u, p, &mut f[k]);
+            <M as crate::model::Equations<Dual>>::output(model, &x, &u, p, &mut h[k]);
+            x.iter_mut()
+                .chain(u.iter_mut())
+                .for_each(|v| *v = Dual::cst(0.0));
+        }
+        Self { f, h }
+    }
+
+    /// Column `k` of `[A | B | c]` (of `[C | D | e]` when `output`), row `i`: the origin
+    /// column is the constant, the others differ from it.
+    fn entry(&self, output: bool, i: usize, k: usize) -> Dual {
+        let cols = if output { &self.h } else { &self.f };
+        let origin = cols[cols.len() - 1][i];
+        if k == cols.len() - 1 {
+            origin
+        } else {
+            let v = cols[k][i];
+            Dual::new(v.re - origin.re, v.eps - origin.eps)
+        }
+    }
+}
+
+impl AffineForm {
+    /// Reads `A, B, c, C, D, e` and their derivatives along `dirs` from `model`'s equations
+    /// at parameters `p` (the model must be affine: [`OeModel::is_affine`]). `None` for a
+    /// model the exact simulator is not compiled for (more than [`MAX_STATES`] states or 15
+    /// directions).
+    pub fn new<M: OeModel + ?Sized>(
+        model: &M,
+        d: &Dims,
+        p: &[f64],
+        dirs: &[Direction],
+    ) -> Option<Self> {
+        let (nx, nu, ny, nd) = (d.nx, d.nu, d.ny, dirs.len());
+        let width = *WIDTHS.iter().find(|&&w| w > nd)?;
+        if nx > MAX_STATES {
+            return None;
+        }
+        let (wb, wc) = (nu + 1, nx + nu + 1);
+        let mut pd: Vec<Dual> = p.iter().map(|&v| Dual::cst(v)).collect();
+        let value = UnitEvaluations::new(model, d, &pd);
+        let mut da = vec![0.0; nx * nx * width];
+        let mut bc = vec![0.0; nx * wb * width];
+        let mut cde = vec![0.0; ny * wc * width];
+        for i in 0..nx {
+            for q in 0..wb {
+                bc[(i * wb + q) * width] = value.entry(false, i, nx + q).re;
+            }
+        }
+        for c in 0..ny {
+            for k in nx..wc {
+                cde[(c * wc + k) * width] = value.entry(true, c, k).re;
+            }
+        }
+        for (dd, dir) in dirs.iter().enumerate() {
+            // An initial-state direction leaves every matrix unchanged.
+            let Direction::Param(j) = *dir else { continue };
+            pd[j].eps = 1.0;
+            let ev = UnitEvaluations::new(model, d, &pd);
+            pd[j].eps = 0.0;
+            let lane = 1 + dd;
+            for i in 0..nx {
+                for k in 0..nx {
+                    da[(i * nx + k) * width + lane] = ev.entry(false, i, k).eps;
+                }
+                for q in 0..wb {
+                    bc[(i * wb + q) * width + lane] = ev.entry(false, i, nx + q).eps;
+                }
+            }
+            for c in 0..ny {
+                for k in 0..wc {
+                    cde[(c * wc + k) * width + lane] = ev.entry(true, c, k).eps;
+                }
+            }
+        }
+        let a: Vec<f64> = (0..nx * nx)
+            .map(|e| value.entry(false, e / nx, e % nx).re)
+            .collect();
+        let rho = a
+            .chunks_exact(nx.max(1))
+            .map(|row| row.iter().map(|v| v.abs()).sum::<f64>())
+            .fold(0.0, f64::max);
+        let c = (0..ny * nx)
+            .map(|e| value.entry(true, e / nx, e % nx).re)
+            .collect();
+        let cde_nz = (0..ny * wc)
+            .filter(|&e| cde[e * width..(e + 1) * width].iter().any(|&v| v != 0.0))
+            .map(|e| (e / wc, e % wc))
+            .collect();
+        Some(Self {
+            nx,
+            nu,
+            ny,
+            nd,
+            width,
+            rho,
+            a,
+            da,
+            bc,
+            c,
+            cde,
+            cde_nz,
+        })
+    }
+
+    fn is_finite(&self) -> bool {
+        [&self.a, &self.da, &self.bc, &self.c, &self.cde]
+            .iter()
+            .all(|v| v.iter().all(|x| x.is_finite()))
+    }
+}
+
+/// The state with its sensitivities: component `i` in lanes, `[x_i, S_1i, ..., S_nd,i]`.
+type State<const NX: usize, const W: usize> = [[f64; W]; NX];
+
+#[inline(always)]
+fn add_scaled<const W: usize>(o: &mut [f64; W], a: f64, b: &[f64; W]) {
+    for l in 0..W {
+        o[l] += a * b[l];
+    }
+}
+
+/// Number of series terms for `rho h <= 1`: the smallest `M >= 2` with
+/// `(rho h)^M / M! <= SERIES_TOL`.
+#[inline(always)]
+fn series_terms(rho_h: f64) -> usize {
+    let mut term = 1.0;
+    let mut m = 0;
+    while m < 2 || term > SERIES_TOL {
+        m += 1;
+        term *= rho_h * INV[m.min(MAX_TERMS + 1)];
+    }
+    m
+}
+
+/// The propagation of one simulation, for `NX` states and lanes of width `W`.
+struct Propagator<'a, const NX: usize, const W: usize> {
+    form: &'a AffineForm,
+    a: [[f64; NX]; NX],
+    da: [[[f64; W]; NX]; NX],
+    /// Whether `dA_ij/dd` is nonzero for some direction (the zero entries of `A` and `dA`
+    /// are skipped: the same branches on every product, so they predict perfectly).
+    da_nz: [[bool; NX]; NX],
+    z: State<NX, W>,
+    /// The Taylor coefficients of the current block (allocated once).
+    u: Vec<State<NX, W>>,
+    /// Whether an output reads component `i` (`C[., i] != 0`).
+    observed: [bool; NX],
+    /// Products with `Ã` so far.
+    products: u64,
+}
+
+impl<'a, const NX: usize, const W: usize> Propagator<'a, NX, W> {
+    #[inline(always)]
+    fn new(form: &'a AffineForm, x0: &[f64], dirs: &[Direction]) -> Self {
+        let mut z = [[0.0; W]; NX];
+        for (i, &v) in x0.iter().enumerate() {
+            z[i][0] = v;
+        }
+        for (k, dir) in dirs.iter().enumerate() {
+            if let Direction::InitialState(i) = *dir {
+                z[i][1 + k] = 1.0;
+            }
+        }
+        let a = core::array::from_fn(|i| core::array::from_fn(|j| form.a[i * NX + j]));
+        let da = core::array::from_fn(|i| {
+            core::array::from_fn(|j| core::array::from_fn(|l| form.da[(i * NX + j) * W + l]))
+        });
+        let da_nz = core::array::from_fn(|i| {
+            core::array::from_fn(|j| da[i][j].iter().any(|&v: &f64| v != 0.0))
+        });
+        Self {
+            form,
+            a,
+            da,
+            da_nz,
+            z,
+            u: vec![[[0.0; W]; NX]; MAX_TERMS],
+            observed: core::array::from_fn(|i| (0..form.ny).any(|c| form.c[c * NX + i] != 0.0)),
+            products: 0,
+        }
+    }
+
+    /// `base + f Ã v`.
+    #[inline(always)]
+    fn product(&self, v: &State<NX, W>, base: &State<NX, W>, f: f64) -> State<NX, W> {
+        let mut out = *base;
+        for i in 0..NX {
+            for j in 0..NX {
+                if self.a[i][j] != 0.0 {
+                    add_scaled(&mut out[i], f * self.a[i][j], &v[j]);
+                }
+                if self.da_nz[i][j] {
+                    add_scaled(&mut out[i], f * v[j][0], &self.da[i][j]);
+                }
+            }
+        }
+        out
+    }
+
+    /// Advances the state by `taus.last()` seconds (`rho * taus.last() <= 1`) with the
+    /// constant term `g`, calling `sample(i, state)` with the state at each of the increasing
+    /// times `taus[i]` from now (complete at the last; before it, the sensitivities of
+    /// components no output reads are stale).
+    ///
+    /// The Taylor coefficients `u_m = Ã^(m-1) w` are computed once, a chain of `M` products;
+    /// the state at each time is then a polynomial in `tau` over them, independent work per
+    /// sample: a block of samples costs one chain, not one per sample.
+    #[inline(always)]
+    fn advance(
+        &mut self,
+        g: &State<NX, W>,
+        taus: &[f64],
+        mut sample: impl FnMut(usize, &State<NX, W>),
+    ) {
+        let h = taus.last().copied().unwrap_or(0.0);
+        let terms = series_terms(self.form.rho * h);
+        debug_assert!(
+            terms <= MAX_TERMS,
+            "rho h <= 1 needs at most {MAX_TERMS} terms"
+        );
+        let zero = [[0.0; W]; NX];
+        let mut u = std::mem::take(&mut self.u);
+        u[0] = self.product(&self.z, g, 1.0);
+        for m in 1..terms {
+            u[m] = self.product(&u[m - 1], &zero, 1.0);
+        }
+        self.products += terms as u64;
+        for (i, &tau) in taus.iter().enumerate() {
+            // z + tau (u_1 + tau/2 (u_2 + ... + tau/M u_M)); before the block's end only the
+            // values, and the sensitivities of the components the outputs read.
+            let last = i + 1 == taus.len();
+            let mut state = self.z;
+            for r in 0..NX {
+                if last || self.observed[r] {
+                    let mut acc = u[terms - 1][r];
+                    for m in (1..terms).rev() {
+                        let mut next = u[m - 1][r];
+                        add_scaled(&mut next, tau * INV[m + 1], &acc);
+                        acc = next;
+                    }
+                    add_scaled(&mut state[r], tau, &acc);
+                } else {
+                    let mut acc = u[terms - 1][r][0];
+                    for m in (1..terms).rev() {
+                        acc = u[m - 1][r][0] + tau * INV[m + 1] * acc;
+                    }
+                    state[r][0] += tau * acc;
+                }
+            }
+            sample(i, &state);
+            if last {
+                self.z = state;
+            }
+        }
+        self.u = u;
+    }
+
+    /// The constant term `g = [B u + c; dB/dd u + dc/dd]` for the input `u`.
+    #[inline(always)]
+    fn constant(&self, u: &[f64]) -> State<NX, W> {
+        let (bc, wb) = (self.form.bc.as_chunks::<W>().0, self.form.nu + 1);
+        core::array::from_fn(|i| {
+            let mut g = bc[i * wb + wb - 1];
+            for (q, &uq) in u.iter().enumerate() {
+                add_scaled(&mut g, uq, &bc[i * wb + q]);
+            }
+            g
+        })
+    }
+}
+
+/// Outputs `y` and their sensitivities `dy` (`[output][direction]`) at `z` with input
+/// `u`.
+#[inline(always)]
+fn outputs<const NX: usize, const W: usize>(
+    form: &AffineForm,
+    z: &State<NX, W>,
+    u: &[f64],
+    y: &mut [f64],
+    dy: &mut [f64],
+) {
+    let nd = form.nd;
+    let wc = NX + form.nu + 1;
+    let cde = form.cde.as_chunks::<W>().0;
+    for c in 0..form.ny {
+        let mut acc = [0.0; W];
+        for (i, &ci) in form.c[c * NX..(c + 1) * NX].iter().enumerate() {
+            if ci != 0.0 {
+                add_scaled(&mut acc, ci, &z[i]);
+            }
+        }
+        for &(_, k) in form.cde_nz.iter().filter(|(cc, _)| *cc == c) {
+            let v = match k {
+                k if k < NX => z[k][0],
+                k if k < wc - 1 => u[k - NX],
+                _ => 1.0,
+            };
+            add_scaled(&mut acc, v, &cde[c * wc + k]);
+        }
+        y[c] = acc[0];
+        // Element by element over the fixed lane count (a short copy of run-time length
+        // would be a call to memcpy per sample).
+        let out = &mut dy[c * nd..(c + 1) * nd];
+        for d in 0..W - 1 {
+            if d < nd {
+                out[d] = acc[1 + d];
+            }
+        }
+    }
+}
+
+/// [`crate::sim::simulate_with_inputs`] for an affine model: the exact solution at the
+/// sample times `t` (see the module documentation) written into `sim`; `Ok(false)` (nothing
+/// written) for a model the exact simulator is not compiled for. `max_steps` bounds the
+/// number of interval parts (a wildly unstable trial is an error, not a hang).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn simulate<M: OeModel + ?Sized>(
+    model: &M,
+    d: &Dims,
+    t: &[f64],
+    table: &InputTable,
+    p: &[f64],
+    x0: &[f64],
+    dirs: &[Direction],
+    max_steps: u64,
+    sim: &mut Simulation,
+) -> Result<bool> {
+    let Some(form) = AffineForm::new(model, d, p, dirs) else {
+        return Ok(false);
+    };
+    if !form.is_finite() {
+        return Err(not_finite(t[0]));
+    }
+    pulp::Arch::new().dispatch(Run {
+        form: &form,
+        t,
+        table,
+        x0,
+        dirs,
+        max_steps,
+        sim,
+    })?;
+    Ok(true)
+}
+
+/// The arguments of [`run`], dispatched to an instruction set.
+struct Run<'a> {
+    form: &'a AffineForm,
+    t: &'a [f64],
+    table: &'a InputTable,
+    x0: &'a [f64],
+    dirs: &'a [Direction],
+    max_steps: u64,
+    sim: &'a mut Simulation,
+}
+
+/// `run::<NX, W>` for the form's state count and lane width.
+macro_rules! dispatch_sizes {
+    ($args:expr, [$($nx:literal),+]) => {
+        match ($args.form.nx, $args.form.width) {
+            $(
+                ($nx, 4) => run::<$nx, 4>($args),
+                ($nx, 8) => run::<$nx, 8>($args),
+                ($nx, 12) => run::<$nx, 12>($args),
+                ($nx, _) => run::<$nx, 16>($args),
+            )+
+            _ => unreachable!("AffineForm::new refuses more than MAX_STATES states"),
+        }
+    };
+}
+
+impl pulp::WithSimd for Run<'_> {
+    type Output = Result<()>;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> Result<()> {
+        dispatch_sizes!(self, [0, 1, 2, 3, 4, 5, 6])
+    }
+}
+
+#[inline(always)]
+fn run<const NX: usize, const W: usize>(args: Run<'_>) -> Result<()> {
+    let Run {
+        form,
+        t,
+        table,
+        x0,
+        dirs,
+        max_steps,
+        sim,
+    } = args;
+    let (ny, nd, n) = (form.ny, form.nd, t.len());
+    let mut prop = Propagator::<NX, W>::new(form, x0, dirs);
+    // Sample k with the input of segment `seg`.
+    let mut write = |k: usize, seg: usize, z: &State<NX, W>| -> Result<()> {
+        for i in 0..NX {
+            sim.x[k * NX + i] = z[i][0];
+        }
+        if sim.x[k * NX..(k + 1) * NX].iter().any(|v| !v.is_finite()) {
+            return Err(not_finite(t[k]));
+        }
+        outputs(
+            form,
+            z,
+            table.inputs(seg),
+            &mut sim.y[k * ny..(k + 1) * ny],
+            &mut sim.dy[k * ny * nd..(k + 1) * ny * nd],
+        );
+        Ok(())
+    };
+    let mut g = [[0.0; W]; NX];
+    let mut g_seg = usize::MAX;
+    let (mut now, mut k, mut blocks) = (t[0], 0usize, 0u64);
+    let mut taus = Vec::new();
+    // Blocks of constant input no longer than 1 / rho; the samples inside come out of the
+    // block's series.
+    while k < n {
+        let seg = table.segment(now);
+        let brk = table.starts.get(seg + 1).copied().unwrap_or(f64::INFINITY);
+        let reach = brk.min(now + 1.0 / form.rho);
+        let end = k + t[k..].partition_point(|&tk| tk <= reach);
+        if g_seg != seg {
+            g = prop.constant(table.inputs(seg));
+            g_seg = seg;
+        }
+        taus.clear();
+        if end > k {
+            taus.extend(t[k..end].iter().map(|&tk| tk - now));
+        } else {
+            taus.push(reach - now);
+        }
+        let mut failed = None;
+        let first = k;
+        prop.advance(&g, &taus, |i, z| {
+            if end > first && failed.is_none() {
+                // A sample at the break has the next segment's input.
+                let s = if t[first + i] >= brk { seg + 1 } else { seg };
+                failed = write(first + i, s, z).err();
+            }
+        });
+        if let Some(e) = failed {
+            return Err(e);
+        }
+        (now, k) = if end > k {
+            (t[end - 1], end)
+        } else {
+            (reach, k)
+        };
+        blocks += 1;
+        if blocks > max_steps {
+            return Err(Error::Core(auv_core::Error::TooManySteps {
+                t_secs: now,
+                max_steps,
+            }));
+        }
+    }
+    sim.rhs_evals = prop.products;
+    Ok(())
+}
+
+fn not_finite(t_secs: f64) -> Error {
+    Error::Core(auv_core::Error::NonFiniteState { t_secs })
+}
