@@ -1,6 +1,7 @@
 //! Output-error identification of the steering model (seed 001): 1,200 jittered samples of
 //! `v, r` with noise, HUGIN start, Gauss-Newton / Levenberg-Marquardt with exact
-//! sensitivities, against `scipy.optimize.least_squares` on the same data and start
+//! sensitivities (the model is affine, so it is simulated exactly: `auv_ident::affine`),
+//! against `scipy.optimize.least_squares` on the same data and start
 //! (`benches/scipy_steering.py`, run in the same process's environment).
 //!
 //! `cargo bench --bench ident` runs criterion and the scipy comparison (skipped with a note
@@ -123,7 +124,7 @@ fn scipy_comparison(exp: &Experiment, start: &[f64], rust: &OeReport, rust_secs:
         exp.len()
     );
     println!(
-        "  auv (Dopri5 + exact sensitivities): {:>10.3} ms  cost {:.9e}  {} iterations",
+        "  auv (exact affine simulation):      {:>10.3} ms  cost {:.9e}  {} iterations",
         rust_secs * 1e3,
         rust.cost,
         rust.iterations.len() - 1
@@ -157,8 +158,19 @@ fn count_mode(fits: usize) {
     let exp = data(1200);
     let model = NamedModel::by_name("steering", std::slice::from_ref(&exp), Some(1.5)).unwrap();
     let s = start(&exp);
+    let mut times = Vec::with_capacity(fits);
     for _ in 0..fits {
+        let t0 = Instant::now();
         black_box(fit(&model, &exp, &s));
+        times.push(t0.elapsed().as_secs_f64());
+    }
+    times.sort_by(f64::total_cmp);
+    if let (Some(min), Some(med)) = (times.first(), times.get(fits / 2)) {
+        eprintln!(
+            "{fits} fits: min {:.3} ms, median {:.3} ms",
+            min * 1e3,
+            med * 1e3
+        );
     }
 }
 
@@ -192,14 +204,14 @@ fn main() {
         })
     });
     c.final_summary();
-    // One timed run for the comparison (median of 5).
+    // Timed runs for the comparison (median of 21).
     let mut times = Vec::new();
     let mut rep = None;
-    for _ in 0..5 {
+    for _ in 0..21 {
         let t0 = Instant::now();
         rep = Some(fit(&model, &exp, &s));
         times.push(t0.elapsed().as_secs_f64());
     }
     times.sort_by(f64::total_cmp);
-    scipy_comparison(&exp, &s, rep.as_ref().unwrap(), times[2]);
+    scipy_comparison(&exp, &s, rep.as_ref().unwrap(), times[10]);
 }

@@ -13,7 +13,7 @@ of squares -- the same problem the benchmark gives the Rust solver.
 Two simulators:
   exact      zero-order-hold discretisation of the linear model on each (non-uniform)
              interval, from one eigendecomposition of A per residual evaluation (vectorised
-             over the intervals); run to convergence.
+             over the intervals); run to convergence, three times (median time).
   solve_ivp  RK45 (rtol 1e-7, atol 1e-9) integrated interval by interval, as a nonlinear model
              needs; run for a few evaluations only and extrapolated to the evaluations the
              exact run needed.
@@ -88,9 +88,15 @@ def main():
         return f
 
     out = {"samples": int(len(t))}
-    t0 = time.perf_counter()
-    res = least_squares(residuals(simulate_exact), theta0, method="lm", xtol=1e-12, ftol=1e-12)
-    el = time.perf_counter() - t0
+    # The median of three runs (the machine is shared; the Rust side takes a median too).
+    times = []
+    for _ in range(3):
+        calls["n"] = 0
+        t0 = time.perf_counter()
+        res = least_squares(residuals(simulate_exact), theta0, method="lm", xtol=1e-12,
+                            ftol=1e-12)
+        times.append(time.perf_counter() - t0)
+    el = sorted(times)[1]
     # Every call of the residual function counts (the finite-difference Jacobian's too).
     n_exact = calls["n"]
     out["exact"] = {"time_s": el, "cost": float(np.sum(res.fun ** 2)), "nfev": n_exact,

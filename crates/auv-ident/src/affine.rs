@@ -45,6 +45,9 @@ const WIDTHS: [usize; 4] = [4, 8, 12, 16];
 /// Series terms at most: `rho h <= 1` needs 16 for `SERIES_TOL`.
 const MAX_TERMS: usize = 17;
 
+/// Samples per block at most (their polynomials are evaluated together).
+const MAX_BLOCK: usize = 8;
+
 /// `INV[m] = 1 / m` (`INV[0]` unused).
 const INV: [f64; MAX_TERMS + 2] = {
     let mut a = [0.0; MAX_TERMS + 2];
@@ -296,15 +299,18 @@ impl<'a, const NX: usize, const W: usize> Propagator<'a, NX, W> {
     #[inline(always)]
     fn product(&self, v: &State<NX, W>, base: &State<NX, W>, f: f64) -> State<NX, W> {
         let mut out = *base;
-        for i in 0..NX {
+        for (i, o) in out.iter_mut().enumerate() {
+            // Row i accumulated in a local, written once.
+            let mut acc = *o;
             for j in 0..NX {
                 if self.a[i][j] != 0.0 {
-                    add_scaled(&mut out[i], f * self.a[i][j], &v[j]);
+                    add_scaled(&mut acc, f * self.a[i][j], &v[j]);
                 }
                 if self.da_nz[i][j] {
-                    add_scaled(&mut out[i], f * v[j][0], &self.da[i][j]);
+                    add_scaled(&mut acc, f * v[j][0], &self.da[i][j]);
                 }
             }
+            *o = acc;
         }
         out
     }
@@ -337,30 +343,38 @@ impl<'a, const NX: usize, const W: usize> Propagator<'a, NX, W> {
             u[m] = self.product(&u[m - 1], &zero, 1.0);
         }
         self.products += terms as u64;
-        for (i, &tau) in taus.iter().enumerate() {
-            // z + tau (u_1 + tau/2 (u_2 + ... + tau/M u_M)); before the block's end only the
-            // values, and the sensitivities of the components the outputs read.
-            let last = i + 1 == taus.len();
-            let mut state = self.z;
-            for r in 0..NX {
-                if last || self.observed[r] {
-                    let mut acc = u[terms - 1][r];
-                    for m in (1..terms).rev() {
+        // z + tau (u_1 + tau/2 (u_2 + ... + tau/M u_M)) for every sample of the block at once
+        // (independent chains, interleaved); before the block's end only the values and the
+        // sensitivities of the components the outputs read.
+        let ns = taus.len();
+        debug_assert!(ns <= MAX_BLOCK);
+        let full = |s: usize, r: usize| s + 1 == ns || self.observed[r];
+        let mut acc = [u[terms - 1]; MAX_BLOCK];
+        for m in (1..terms).rev() {
+            for s in 0..ns {
+                let f = taus[s] * INV[m + 1];
+                for r in 0..NX {
+                    if full(s, r) {
                         let mut next = u[m - 1][r];
-                        add_scaled(&mut next, tau * INV[m + 1], &acc);
-                        acc = next;
+                        add_scaled(&mut next, f, &acc[s][r]);
+                        acc[s][r] = next;
+                    } else {
+                        acc[s][r][0] = u[m - 1][r][0] + f * acc[s][r][0];
                     }
-                    add_scaled(&mut state[r], tau, &acc);
-                } else {
-                    let mut acc = u[terms - 1][r][0];
-                    for m in (1..terms).rev() {
-                        acc = u[m - 1][r][0] + tau * INV[m + 1] * acc;
-                    }
-                    state[r][0] += tau * acc;
                 }
             }
-            sample(i, &state);
-            if last {
+        }
+        for s in 0..ns {
+            let mut state = self.z;
+            for r in 0..NX {
+                if full(s, r) {
+                    add_scaled(&mut state[r], taus[s], &acc[s][r]);
+                } else {
+                    state[r][0] += taus[s] * acc[s][r][0];
+                }
+            }
+            sample(s, &state);
+            if s + 1 == ns {
                 self.z = state;
             }
         }
@@ -530,7 +544,7 @@ fn run<const NX: usize, const W: usize>(args: Run<'_>) -> Result<()> {
         let seg = table.segment(now);
         let brk = table.starts.get(seg + 1).copied().unwrap_or(f64::INFINITY);
         let reach = brk.min(now + 1.0 / form.rho);
-        let end = k + t[k..].partition_point(|&tk| tk <= reach);
+        let end = (k + t[k..].partition_point(|&tk| tk <= reach)).min(k + MAX_BLOCK);
         if g_seg != seg {
             g = prop.constant(table.inputs(seg));
             g_seg = seg;

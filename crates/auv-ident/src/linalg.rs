@@ -175,9 +175,23 @@ pub fn d2c_zoh(
 /// overwritten), as an `n x n` upper-triangular matrix (rows past `m` zero). Plain loops over
 /// contiguous columns: for the tall, skinny Jacobians of output error (thousands of rows, a
 /// few columns) this is one pass per column with no blocking or scaling overhead. Unscaled
-/// norms: entries must stay below about 1e150 in magnitude.
+/// norms: entries must stay below about 1e150 in magnitude. Compiled for the best instruction
+/// set of the CPU (runtime dispatch; no fused multiply-add, so the same bits everywhere).
 pub fn householder_r(a: &mut [f64], m: usize, n: usize) -> DMatrix<f64> {
     assert_eq!(a.len(), m * n, "column-major m x n");
+    struct Op<'a>(&'a mut [f64], usize, usize);
+    impl pulp::WithSimd for Op<'_> {
+        type Output = DMatrix<f64>;
+        #[inline(always)]
+        fn with_simd<S: pulp::Simd>(self, _simd: S) -> DMatrix<f64> {
+            householder_r_impl(self.0, self.1, self.2)
+        }
+    }
+    pulp::Arch::new().dispatch(Op(a, m, n))
+}
+
+#[inline(always)]
+fn householder_r_impl(a: &mut [f64], m: usize, n: usize) -> DMatrix<f64> {
     let mut r = DMatrix::zeros(n, n);
     for k in 0..n.min(m) {
         let (done, rest) = a.split_at_mut((k + 1) * m);
@@ -204,11 +218,13 @@ pub fn householder_r(a: &mut [f64], m: usize, n: usize) -> DMatrix<f64> {
     r
 }
 
-/// `a . b` with four partial sums (vectorisable; deterministic, though not the same
-/// rounding as a sequential sum).
+/// `a . b` with sixteen partial sums (independent chains that vectorise; deterministic,
+/// though not the same rounding as a sequential sum).
+#[inline(always)]
 pub fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let mut acc = [0.0; 4];
-    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    const K: usize = 16;
+    let mut acc = [0.0; K];
+    let (ca, cb) = (a.chunks_exact(K), b.chunks_exact(K));
     let tail: f64 = ca
         .remainder()
         .iter()
@@ -216,11 +232,18 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
         .map(|(x, y)| x * y)
         .sum();
     for (x, y) in ca.zip(cb) {
-        for l in 0..4 {
+        for l in 0..K {
             acc[l] += x[l] * y[l];
         }
     }
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+    let mut w = K;
+    while w > 1 {
+        w /= 2;
+        for l in 0..w {
+            acc[l] += acc[l + w];
+        }
+    }
+    acc[0] + tail
 }
 
 #[cfg(test)]

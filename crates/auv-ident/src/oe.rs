@@ -469,21 +469,18 @@ impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
                 }
             }
         }
-        // Column by column: the parameters, then each experiment's free initial states
-        // (zero in the other experiments' rows).
-        let mut j = Vec::with_capacity(if jacobian { r.len() * n } else { 0 });
-        for q in (0..n).filter(|_| jacobian) {
-            for &(ei, at, w) in &rows {
-                let e = &self.exps[ei];
-                let d = if q < nf {
-                    q
-                } else if (e.x0_col..e.x0_col + e.x0_free.len()).contains(&q) {
-                    nf + q - e.x0_col
-                } else {
-                    j.push(0.0);
-                    continue;
-                };
-                j.push(w * sims[ei].dy[at + d]);
+        // Column-major: the parameters, then each experiment's free initial states (zero in
+        // the other experiments' rows).
+        let m = r.len();
+        let mut j = vec![0.0; if jacobian { m * n } else { 0 }];
+        for (row, &(ei, at, w)) in rows.iter().enumerate().filter(|_| jacobian) {
+            let e = &self.exps[ei];
+            let dy = &sims[ei].dy[at..at + nf + e.x0_free.len()];
+            for q in 0..nf {
+                j[q * m + row] = w * dy[q];
+            }
+            for q in 0..e.x0_free.len() {
+                j[(e.x0_col + q) * m + row] = w * dy[nf + q];
             }
         }
         let cost: f64 = r.iter().map(|v| v * v).sum();

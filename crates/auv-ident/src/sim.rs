@@ -104,7 +104,8 @@ pub struct Simulation {
     /// Output sensitivities, `[k][c][d]` row-major (`samples x ny x nd`).
     pub dy: Vec<f64>,
     /// Right-hand side evaluations of the augmented system (each one is `max(1, nd)` model
-    /// evaluations).
+    /// evaluations); for an affine model, the products with the augmented system matrix
+    /// ([`crate::affine`]).
     pub rhs_evals: u64,
 }
 
