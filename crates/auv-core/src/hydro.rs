@@ -318,8 +318,9 @@ impl Damping {
         if self.linear_diagonal {
             if self.decay_rate_spm != 0.0 {
                 let s = (ur * (-self.decay_rate_spm)).exp();
+                // -D_ii s(U_r) nu_i or -D_ii nu_i: each DOF has one of the two parts.
                 for i in 0..6 {
-                    f[i] = -(nu_r[i] * self.lin_fixed[i] + nu_r[i] * s * self.lin_decay[i]);
+                    f[i] = nu_r[i] * (s * (-self.lin_decay[i]) + (-self.lin_fixed[i]));
                 }
             } else {
                 for i in 0..6 {

@@ -95,6 +95,28 @@ impl<T: Real> EulerTrig<T> {
     }
 }
 
+impl<T: Real> EulerTrig<T> {
+    /// `[phi' theta' psi'] = T_theta [p q r]` (rad/s) without the zero and unit entries of
+    /// `T_theta` (see [`EulerTrig::euler_rates_from_body`]).
+    #[inline(always)]
+    pub fn euler_rates(&self, w: &[T; 3]) -> [T; 3] {
+        let Self {
+            sphi,
+            cphi,
+            sth,
+            cth,
+            ..
+        } = *self;
+        let [p, q, r] = *w;
+        let tth = sth / cth;
+        [
+            p + sphi * tth * q + cphi * tth * r,
+            cphi * q - sphi * r,
+            sphi / cth * q + cphi / cth * r,
+        ]
+    }
+}
+
 /// `R_zyx(phi, theta, psi)` (`ned_from_body`), angles in rad.
 pub fn rotation_zyx<T: Real>(phi: T, theta: T, psi: T) -> Mat3<T> {
     EulerTrig::new(phi, theta, psi).ned_from_body()

@@ -102,7 +102,7 @@ impl Dynamics<12, 6> for Plain6Dof {
             dx[6 + i] = (tau[i] - c[i] - d - g[i]) * self.inv_mass[i];
         }
         let pd = mat3_mul_vec(&r, &v);
-        let ed = mat3_mul_vec(&tr.euler_rates_from_body(), &w);
+        let ed = tr.euler_rates(&w);
         for i in 0..3 {
             dx[i] = pd[i];
             dx[3 + i] = ed[i];

@@ -22,16 +22,30 @@ pub struct Restoring {
     pub r_b: [f64; 3],
 }
 
-impl Restoring {
+/// [`Restoring`] reduced once to the two numbers `g` needs per call.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RestoringTerms {
+    /// `W - B`, N.
+    net_n: f64,
+    /// `W r_g - B r_b`, the moment arm of the pair, N m.
+    arm_nm: [f64; 3],
+}
+
+impl RestoringTerms {
+    /// The terms of `r`.
+    #[inline(always)]
+    pub fn new(r: &Restoring) -> Self {
+        Self {
+            net_n: r.weight_n - r.buoyancy_n,
+            arm_nm: core::array::from_fn(|i| r.weight_n * r.r_g[i] - r.buoyancy_n * r.r_b[i]),
+        }
+    }
+
     /// `g(eta)` from the down direction `k` in body axes.
     #[inline(always)]
     pub fn g<T: Real>(&self, k: &[T; 3]) -> [T; 6] {
-        let net = self.weight_n - self.buoyancy_n;
-        // W r_g - B r_b: the moment arm of the pair.
-        let a: [T; 3] = core::array::from_fn(|i| {
-            T::from_f64(self.weight_n * self.r_g[i] - self.buoyancy_n * self.r_b[i])
-        });
-        let m = cross(&a, k);
+        let net = self.net_n;
+        let m = cross(&self.arm_nm.map(T::from_f64), k);
         [
             -(k[0] * net),
             -(k[1] * net),
@@ -40,6 +54,14 @@ impl Restoring {
             -m[1],
             -m[2],
         ]
+    }
+}
+
+impl Restoring {
+    /// `g(eta)` from the down direction `k` in body axes.
+    #[inline(always)]
+    pub fn g<T: Real>(&self, k: &[T; 3]) -> [T; 6] {
+        RestoringTerms::new(self).g(k)
     }
 
     /// `g(eta)` for ZYX Euler roll `phi` and pitch `theta` (rad).

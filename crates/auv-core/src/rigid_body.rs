@@ -71,15 +71,84 @@ pub fn momenta<T: Real>(m: &Mat6<f64>, nu: &[T; 6]) -> ([T; 3], [T; 3]) {
     ([p[0], p[1], p[2]], [p[3], p[4], p[5]])
 }
 
+/// The longitudinal degrees of freedom (surge, heave, pitch) and the lateral ones (sway, roll,
+/// yaw): a vehicle with port/starboard (xz-plane) symmetry does not couple the two groups in
+/// its mass matrix (Fossen 2021, sec. 3.3.2 and 6.3).
+pub const LONGITUDINAL: [usize; 3] = [0, 2, 4];
+/// See [`LONGITUDINAL`].
+pub const LATERAL: [usize; 3] = [1, 3, 5];
+
+/// A 6x6 matrix for products with vectors, in the cheapest exact form found once at
+/// construction: two 3x3 blocks when the matrix does not couple the [`LONGITUDINAL`] and
+/// [`LATERAL`] degrees of freedom (xz-plane symmetry: 18 multiplications instead of 36),
+/// dense otherwise. The blocks hold the same numbers as the dense rows, in the same order,
+/// so both forms give the same sums.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum MatVec6 {
+    /// Any matrix, row-major.
+    Dense(Mat6<f64>),
+    /// `[lon, lat]`: the rows and columns [`LONGITUDINAL`] and [`LATERAL`].
+    XzSymmetric([Mat3<f64>; 2]),
+}
+
+impl MatVec6 {
+    /// The block form of `m` when its longitudinal-lateral coupling entries are all exactly
+    /// zero, the dense form otherwise.
+    pub fn new(m: &Mat6<f64>) -> Self {
+        let uncoupled = LONGITUDINAL
+            .iter()
+            .all(|&i| LATERAL.iter().all(|&j| m[i][j] == 0.0 && m[j][i] == 0.0));
+        if uncoupled {
+            let block = |ix: &[usize; 3]| -> Mat3<f64> {
+                core::array::from_fn(|a| core::array::from_fn(|b| m[ix[a]][ix[b]]))
+            };
+            MatVec6::XzSymmetric([block(&LONGITUDINAL), block(&LATERAL)])
+        } else {
+            MatVec6::Dense(*m)
+        }
+    }
+
+    /// `m v`.
+    #[inline(always)]
+    pub fn mul_vec<T: Real>(&self, v: &[T; 6]) -> [T; 6] {
+        match self {
+            MatVec6::Dense(m) => core::array::from_fn(|i| {
+                let row = &m[i];
+                let mut acc = v[0] * row[0];
+                for j in 1..6 {
+                    acc += v[j] * row[j];
+                }
+                acc
+            }),
+            MatVec6::XzSymmetric([lon, lat]) => {
+                let mut out = [T::zero(); 6];
+                for (blk, ix) in [(lon, &LONGITUDINAL), (lat, &LATERAL)] {
+                    for a in 0..3 {
+                        let row = &blk[a];
+                        out[ix[a]] = v[ix[0]] * row[0] + v[ix[1]] * row[1] + v[ix[2]] * row[2];
+                    }
+                }
+                out
+            }
+        }
+    }
+}
+
 /// `C(nu) nu` of the symmetric mass matrix `m` in the Kirchhoff (skew-symmetric) form.
 #[inline(always)]
 pub fn coriolis_times<T: Real>(m: &Mat6<f64>, nu: &[T; 6]) -> [T; 6] {
     let (p1, p2) = momenta(m, nu);
+    coriolis_from_momenta(&p1, &p2, nu)
+}
+
+/// `C(nu) nu = [w x p1; v x p1 + w x p2]` from the momenta `p1`, `p2` (see [`momenta`]).
+#[inline(always)]
+pub fn coriolis_from_momenta<T: Real>(p1: &[T; 3], p2: &[T; 3], nu: &[T; 6]) -> [T; 6] {
     let v = [nu[0], nu[1], nu[2]];
     let w = [nu[3], nu[4], nu[5]];
-    let f = cross(&w, &p1);
-    let a = cross(&v, &p1);
-    let b = cross(&w, &p2);
+    let f = cross(&w, p1);
+    let a = cross(&v, p1);
+    let b = cross(&w, p2);
     [f[0], f[1], f[2], a[0] + b[0], a[1] + b[1], a[2] + b[2]]
 }
 
@@ -126,6 +195,27 @@ mod tests {
             assert!((c[k] - f[k]).abs() < 1e-13);
             assert!((c[3 + k] - mo[k]).abs() < 1e-13);
         }
+    }
+
+    /// A mass matrix with the CG below the origin (xz-plane symmetry) takes the block form,
+    /// and so does its inverse; the products equal the dense ones exactly. A CG off the
+    /// centreline couples the groups and keeps the dense form.
+    #[test]
+    fn block_form_of_xz_symmetric_matrices() {
+        let i_cg = [[2.0, 0.0, 0.3], [0.0, 3.0, 0.0], [0.3, 0.0, 4.0]];
+        let m = rigid_body_mass_matrix(10.0, &[0.1, 0.0, 0.05], &i_cg);
+        let inv = nalgebra::Matrix6::from_fn(|i, j| m[i][j])
+            .try_inverse()
+            .unwrap();
+        let m_inv: Mat6<f64> = core::array::from_fn(|i| core::array::from_fn(|j| inv[(i, j)]));
+        let nu = [1.0, -0.5, 0.3, 0.2, -0.1, 0.4];
+        for a in [&m, &m_inv] {
+            let b = MatVec6::new(a);
+            assert!(matches!(b, MatVec6::XzSymmetric(_)));
+            assert_eq!(b.mul_vec(&nu), MatVec6::Dense(*a).mul_vec(&nu));
+        }
+        let coupled = rigid_body_mass_matrix(10.0, &[0.1, 0.02, 0.05], &i_cg);
+        assert!(matches!(MatVec6::new(&coupled), MatVec6::Dense(_)));
     }
 
     /// The spheroid of Fossen's REMUS 100 (L = 1.6 m, D = 0.19 m, rho = 1026) weighs 31.03 kg.

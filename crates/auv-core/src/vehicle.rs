@@ -51,8 +51,8 @@ use crate::error::Error;
 use crate::hydro::{Damping, munk_terms, munk_terms_p1};
 use crate::kinematics::{EulerTrig, Mat3, cross, mat3_mul_vec, mat3_tr_mul_vec};
 use crate::real::Real;
-use crate::restoring::Restoring;
-use crate::rigid_body::{Mat6, coriolis_matrix, coriolis_times};
+use crate::restoring::{Restoring, RestoringTerms};
+use crate::rigid_body::{Mat6, MatVec6, coriolis_from_momenta, coriolis_matrix};
 use crate::system::Dynamics;
 
 /// State and input indices of the Euler-angle model.
@@ -190,11 +190,16 @@ pub struct Vehicle {
     m_a: Mat6<f64>,
     m: Mat6<f64>,
     m_inv: Mat6<f64>,
+    /// `M` and `M^{-1}` for products, in block form for xz-plane symmetry.
+    m_mul: MatVec6,
+    m_inv_mul: MatVec6,
     drop_munk: bool,
     /// `M_A` has no off-diagonal entries in its first three rows (fast Munk path).
     m_a_diagonal: bool,
     damping: Damping,
     restoring: Restoring,
+    /// `W - B` and `W r_g - B r_b` of `restoring`.
+    restoring_terms: RestoringTerms,
     rho: f64,
     actuators: [Actuator; MAX_ACTUATORS],
     n_act: usize,
@@ -258,6 +263,7 @@ impl Vehicle {
         let chol = nalgebra::linalg::Cholesky::new(mm)
             .ok_or(Error::NotPositiveDefinite { matrix: "M" })?;
         let inv = chol.inverse();
+        let m_inv: Mat6<f64> = core::array::from_fn(|i| core::array::from_fn(|j| inv[(i, j)]));
         let mut actuators = [placeholder_actuator(); MAX_ACTUATORS];
         actuators[..parts.actuators.len()].copy_from_slice(parts.actuators);
         let mut act_lim = [1.0; MAX_ACTUATORS];
@@ -276,11 +282,14 @@ impl Vehicle {
             m_rb: parts.m_rb,
             m_a: sym(&parts.m_a),
             m,
-            m_inv: core::array::from_fn(|i| core::array::from_fn(|j| inv[(i, j)])),
+            m_inv,
+            m_mul: MatVec6::new(&m),
+            m_inv_mul: MatVec6::new(&m_inv),
             drop_munk: parts.drop_munk_moments,
             m_a_diagonal: (0..3).all(|i| (0..6).all(|j| i == j || parts.m_a[i][j] == 0.0)),
             damping: parts.damping,
             restoring: parts.restoring,
+            restoring_terms: RestoringTerms::new(&parts.restoring),
             rho: parts.rho_kgpm3,
             actuators,
             n_act: parts.actuators.len(),
@@ -464,8 +473,9 @@ impl Vehicle {
         };
         let speeds = Speeds { ur2, ur, ug };
         let mut rhs = self.damping.force_at(&nu_r, ur2, ur, self.rho);
-        let c = coriolis_times(&self.m, &nu_r);
-        let g = self.restoring.g(&down);
+        let p = self.m_mul.mul_vec(&nu_r);
+        let c = coriolis_from_momenta(&[p[0], p[1], p[2]], &[p[3], p[4], p[5]], &nu_r);
+        let g = self.restoring_terms.g(&down);
         let tau = self.actuator_force_at(a, &nu_r, &speeds);
         for i in 0..6 {
             rhs[i] += tau[i] - c[i] - g[i];
@@ -485,15 +495,7 @@ impl Vehicle {
                 rhs[i] += mk[i];
             }
         }
-        let mut nu_dot = [T::zero(); 6];
-        for i in 0..6 {
-            let row = &self.m_inv[i];
-            let mut acc = rhs[0] * row[0];
-            for j in 1..6 {
-                acc += rhs[j] * row[j];
-            }
-            nu_dot[i] = acc;
-        }
+        let mut nu_dot = self.m_inv_mul.mul_vec(&rhs);
         for i in 0..3 {
             nu_dot[i] += nu_c_dot[i];
         }
@@ -578,7 +580,7 @@ impl Dynamics<20, 8> for Vehicle {
         let uu: [T; MAX_ACTUATORS] = core::array::from_fn(|i| u[i]);
         let (nu_dot, a_dot) = self.body_rates(&r, &nu, &a, &uu);
         let p_dot = mat3_mul_vec(&r, &[nu[0], nu[1], nu[2]]);
-        let e_dot = mat3_mul_vec(&tr.euler_rates_from_body(), &[nu[3], nu[4], nu[5]]);
+        let e_dot = tr.euler_rates(&[nu[3], nu[4], nu[5]]);
         let mut dx = SVector::<T, 20>::zeros();
         for i in 0..3 {
             dx[i] = p_dot[i];

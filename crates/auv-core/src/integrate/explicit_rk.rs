@@ -131,30 +131,31 @@ impl<X: OdeState, const S: usize, M: Method<S>> ExplicitRk<X, S, M> {
                 continue;
             }
             {
-                // x + h sum_j a_ij k_j, the first term fused with the copy of x (the same
-                // operations in the same order as copying first).
+                // x + h sum_j a_ij k_j, the first nonzero term fused with the copy of x (the
+                // same operations in the same order as copying first). Which terms are
+                // nonzero is a property of the constant tableau, so no flag is carried
+                // through the loops over the state.
                 let xs = x.as_slice();
                 let ts = self.tmp.as_mut_slice();
-                let mut copied = false;
-                for j in 0..i {
-                    let a = tab.a[i][j];
-                    if a != 0.0 {
-                        let ks = self.k[j].as_slice();
-                        let ha = h * a;
-                        if copied {
-                            for m in 0..n {
-                                ts[m] += ha * ks[m];
+                match (0..i).find(|&j| tab.a[i][j] != 0.0) {
+                    None => ts[..n].copy_from_slice(&xs[..n]),
+                    Some(j0) => {
+                        let ks = self.k[j0].as_slice();
+                        let ha = h * tab.a[i][j0];
+                        for m in 0..n {
+                            ts[m] = xs[m] + ha * ks[m];
+                        }
+                        for j in j0 + 1..i {
+                            let a = tab.a[i][j];
+                            if a != 0.0 {
+                                let ks = self.k[j].as_slice();
+                                let ha = h * a;
+                                for m in 0..n {
+                                    ts[m] += ha * ks[m];
+                                }
                             }
-                        } else {
-                            for m in 0..n {
-                                ts[m] = xs[m] + ha * ks[m];
-                            }
-                            copied = true;
                         }
                     }
-                }
-                if !copied {
-                    ts[..n].copy_from_slice(&xs[..n]);
                 }
             }
             sys.rhs(t + tab.c[i] * h, &self.tmp, u, &mut self.k[i]);
