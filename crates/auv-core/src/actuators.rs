@@ -235,6 +235,209 @@ impl Actuator {
     }
 }
 
+/// The actuators of a vehicle in the form its right-hand side evaluates them, built once with
+/// the vehicle: one homogeneous list per kind (no per-slot `match`), every constant that does
+/// not depend on the state folded in (wake factor, `0.5 rho A`, lift direction and moment arm
+/// as a generalized-force column), the advance speed's choice made once per list.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ActuatorTerms {
+    thrusters: [ThrusterTerm; MAX_ACTUATORS],
+    n_thrusters: usize,
+    /// All thrusters of the list use the same advance speed (`Some`), so it is chosen once.
+    advance: Option<AdvanceSpeed>,
+    fins: [FinTerm; MAX_ACTUATORS],
+    n_fins: usize,
+}
+
+/// A thruster: `tau += T [d; r x d] + Q [0; d]`.
+#[derive(Debug, Clone, Copy)]
+struct ThrusterTerm {
+    /// Index of its state (input order).
+    state: usize,
+    n_max: f64,
+    /// `[T_nn, (1 - w) T_nu, Q_nn, (1 - w) Q_nu]`, for `n > 0` then `n <= 0`.
+    coef: [[f64; 4]; 2],
+    advance: AdvanceSpeed,
+    /// Unit direction `d`.
+    dir: [f64; 3],
+    /// `r x d`.
+    arm: [f64; 3],
+}
+
+/// A fin: with `U_f^2 delta = s`, `tau += s L + s delta D`.
+#[derive(Debug, Clone, Copy)]
+struct FinTerm {
+    state: usize,
+    delta_max: f64,
+    /// Hinge axis `h`.
+    hinge: [f64; 3],
+    /// `0.5 rho A CL_delta [l; r x l]`.
+    lift: [f64; 6],
+    /// `0.5 rho A CD_delta2 [-e_x; -(r x e_x)]`.
+    drag: [f64; 6],
+}
+
+const NO_THRUSTER: ThrusterTerm = ThrusterTerm {
+    state: 0,
+    n_max: 0.0,
+    coef: [[0.0; 4]; 2],
+    advance: AdvanceSpeed::AxialRelative,
+    dir: [0.0; 3],
+    arm: [0.0; 3],
+};
+
+const NO_FIN: FinTerm = FinTerm {
+    state: 0,
+    delta_max: 0.0,
+    hinge: [0.0; 3],
+    lift: [0.0; 6],
+    drag: [0.0; 6],
+};
+
+impl ActuatorTerms {
+    /// The terms of `actuators` (at most [`MAX_ACTUATORS`]) in water of density `rho`.
+    pub(crate) fn new(actuators: &[Actuator], rho: f64) -> Self {
+        let mut me = Self {
+            thrusters: [NO_THRUSTER; MAX_ACTUATORS],
+            n_thrusters: 0,
+            advance: None,
+            fins: [NO_FIN; MAX_ACTUATORS],
+            n_fins: 0,
+        };
+        for (state, a) in actuators.iter().take(MAX_ACTUATORS).enumerate() {
+            match a {
+                Actuator::Thruster(t) => {
+                    let k = 1.0 - t.wake_fraction;
+                    me.thrusters[me.n_thrusters] = ThrusterTerm {
+                        state,
+                        n_max: t.n_max_rps,
+                        coef: [
+                            [
+                                t.t_nn_forward,
+                                k * t.t_nu_forward,
+                                t.q_nn_forward,
+                                k * t.q_nu_forward,
+                            ],
+                            [
+                                t.t_nn_reverse,
+                                k * t.t_nu_reverse,
+                                t.q_nn_reverse,
+                                k * t.q_nu_reverse,
+                            ],
+                        ],
+                        advance: t.advance_speed,
+                        dir: t.direction,
+                        arm: cross(&t.position_m, &t.direction),
+                    };
+                    me.n_thrusters += 1;
+                }
+                Actuator::Fin(f) => {
+                    let q = 0.5 * rho * f.area_m2;
+                    let l = f.lift_direction;
+                    let rl = cross(&f.position_m, &l);
+                    let rx = cross(&f.position_m, &[1.0, 0.0, 0.0]);
+                    let (kl, kd) = (q * f.cl_delta, q * f.cd_delta2);
+                    me.fins[me.n_fins] = FinTerm {
+                        state,
+                        delta_max: f.delta_max_rad,
+                        hinge: f.hinge_axis,
+                        lift: [
+                            kl * l[0],
+                            kl * l[1],
+                            kl * l[2],
+                            kl * rl[0],
+                            kl * rl[1],
+                            kl * rl[2],
+                        ],
+                        drag: [-kd, 0.0, 0.0, -kd * rx[0], -kd * rx[1], -kd * rx[2]],
+                    };
+                    me.n_fins += 1;
+                }
+            }
+        }
+        let first = me.thrusters[0].advance;
+        if me.thrusters[..me.n_thrusters]
+            .iter()
+            .all(|t| t.advance == first)
+        {
+            me.advance = Some(first);
+        }
+        me
+    }
+
+    /// The generalized force of all actuators in states `a` (indexed as the input), with
+    /// relative velocity `nu_r` and the shared speeds `s`.
+    #[inline(always)]
+    pub(crate) fn force<T: Real>(
+        &self,
+        a: &[T; MAX_ACTUATORS],
+        nu_r: &[T; 6],
+        s: &Speeds<T>,
+    ) -> [T; 6] {
+        let mut tau = [T::zero(); 6];
+        match self.advance {
+            Some(AdvanceSpeed::GroundSpeed) => self.add_thrusters(&mut tau, a, |_| s.ug),
+            Some(AdvanceSpeed::RelativeSpeed) => self.add_thrusters(&mut tau, a, |_| s.ur),
+            Some(AdvanceSpeed::AxialRelative) => self.add_thrusters(&mut tau, a, |d| {
+                nu_r[0] * d[0] + nu_r[1] * d[1] + nu_r[2] * d[2]
+            }),
+            None => {
+                for t in &self.thrusters[..self.n_thrusters] {
+                    let ua = match t.advance {
+                        AdvanceSpeed::AxialRelative => {
+                            nu_r[0] * t.dir[0] + nu_r[1] * t.dir[1] + nu_r[2] * t.dir[2]
+                        }
+                        AdvanceSpeed::RelativeSpeed => s.ur,
+                        AdvanceSpeed::GroundSpeed => s.ug,
+                    };
+                    t.add(&mut tau, a[t.state], ua);
+                }
+            }
+        }
+        let (u, v, w) = (nu_r[0], nu_r[1], nu_r[2]);
+        for f in &self.fins[..self.n_fins] {
+            let delta = a[f.state].clamp_re(-f.delta_max, f.delta_max);
+            // Flow speed squared in the fin's plane.
+            let along = u * f.hinge[0] + v * f.hinge[1] + w * f.hinge[2];
+            let sl = (s.ur2 - along * along) * delta;
+            let sd = sl * delta;
+            for k in 0..6 {
+                tau[k] += sl * f.lift[k] + sd * f.drag[k];
+            }
+        }
+        tau
+    }
+
+    #[inline(always)]
+    fn add_thrusters<T: Real>(
+        &self,
+        tau: &mut [T; 6],
+        a: &[T; MAX_ACTUATORS],
+        ua: impl Fn(&[f64; 3]) -> T,
+    ) {
+        for t in &self.thrusters[..self.n_thrusters] {
+            t.add(tau, a[t.state], ua(&t.dir));
+        }
+    }
+}
+
+impl ThrusterTerm {
+    /// Adds the force of state `a` with advance speed `ua` (before the wake factor).
+    #[inline(always)]
+    fn add<T: Real>(&self, tau: &mut [T; 6], a: T, ua: T) {
+        let n = a.clamp_re(-self.n_max, self.n_max);
+        let nn = n.sq_signed();
+        let nu_a = n.abs() * ua;
+        let c = &self.coef[usize::from(n.re() <= 0.0)];
+        let thrust = nn * c[0] + nu_a * c[1];
+        let torque = nn * c[2] + nu_a * c[3];
+        for k in 0..3 {
+            tau[k] += thrust * self.dir[k];
+            tau[3 + k] += thrust * self.arm[k] + torque * self.dir[k];
+        }
+    }
+}
+
 /// The allocation matrix `T` (6 x [`MAX_ACTUATORS`], unused columns zero) of a set of
 /// actuators: `tau = T f` with `f` the thrusts and lifts (N).
 pub fn allocation_matrix(actuators: &[Actuator]) -> [[f64; MAX_ACTUATORS]; 6] {

@@ -46,7 +46,7 @@ pub use quat::VehicleQuat;
 
 use nalgebra::SVector;
 
-use crate::actuators::{Actuator, AdvanceSpeed, MAX_ACTUATORS, Speeds};
+use crate::actuators::{Actuator, ActuatorTerms, AdvanceSpeed, MAX_ACTUATORS, Speeds};
 use crate::error::Error;
 use crate::hydro::{Damping, munk_terms, munk_terms_p1};
 use crate::kinematics::{EulerTrig, Mat3, cross, mat3_mul_vec, mat3_tr_mul_vec};
@@ -203,6 +203,8 @@ pub struct Vehicle {
     rho: f64,
     actuators: [Actuator; MAX_ACTUATORS],
     n_act: usize,
+    /// `actuators` as the right-hand side evaluates them.
+    act_terms: ActuatorTerms,
     current: Current,
     current_ned: [f64; 3],
     has_current: bool,
@@ -293,6 +295,7 @@ impl Vehicle {
             rho: parts.rho_kgpm3,
             actuators,
             n_act: parts.actuators.len(),
+            act_terms: ActuatorTerms::new(parts.actuators, parts.rho_kgpm3),
             current: Current::NONE,
             current_ned: [0.0; 3],
             has_current: false,
@@ -425,14 +428,7 @@ impl Vehicle {
         nu_r: &[T; 6],
         s: &Speeds<T>,
     ) -> [T; 6] {
-        let mut tau = [T::zero(); 6];
-        for (i, act) in self.actuators[..self.n_act].iter().enumerate() {
-            let f = act.force_at(a[i], nu_r, s, self.rho);
-            for k in 0..6 {
-                tau[k] += f[k];
-            }
-        }
-        tau
+        self.act_terms.force(a, nu_r, s)
     }
 
     /// Body-frame accelerations `nu'` and actuator rates `a'` for attitude `ned_from_body`,
