@@ -192,20 +192,29 @@ impl<X: OdeState, const S: usize, M: Method<S>> ExplicitRk<X, S, M> {
         self.stages(sys, *t, x, u, h);
         // In place, in the order `combine` sums (bit for bit the same result): a fixed-step
         // method has no dense output, so the previous state need not be kept.
-        {
+        // One pass over the state: each component gets its stage terms in stage order and
+        // is checked for finiteness on the way: `0 v` is 0 for a finite `v` and NaN
+        // otherwise, a float compare that vectorises (as does the non-short-circuit `&`).
+        let finite = {
             let xs = x.as_mut_slice();
+            let n = xs.len();
             let b = &M::TABLEAU.b;
-            for j in 0..S {
-                if b[j] != 0.0 {
-                    let ks = self.k[j].as_slice();
-                    let hw = h * b[j];
-                    for (xm, km) in xs.iter_mut().zip(ks) {
-                        *xm += hw * km;
+            let hw: [f64; S] = core::array::from_fn(|j| h * b[j]);
+            let ks: [&[f64]; S] = core::array::from_fn(|j| &self.k[j].as_slice()[..n]);
+            let mut finite = true;
+            for m in 0..n {
+                let mut v = xs[m];
+                for j in 0..S {
+                    if b[j] != 0.0 {
+                        v += hw[j] * ks[j][m];
                     }
                 }
+                xs[m] = v;
+                finite &= v * 0.0 == 0.0;
             }
-        }
-        if !x.as_slice().iter().all(|v| v.is_finite()) {
+            finite
+        };
+        if !finite {
             return Err(Error::NonFiniteState { t_secs: *t + h });
         }
         self.t_prev = *t;
