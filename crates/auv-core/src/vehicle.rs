@@ -566,15 +566,22 @@ fn check_symmetric(m: &Mat6<f64>, name: &'static str) -> Result<(), Error> {
     Ok(())
 }
 
+/// The first `N` elements of `s` as an array reference.
+#[inline(always)]
+pub(crate) fn fixed<T, const N: usize>(s: &[T]) -> &[T; N] {
+    s[..N].try_into().expect("slice of length N")
+}
+
 impl Dynamics<20, 8> for Vehicle {
     #[inline]
     fn f<T: Real>(&self, x: &SVector<T, 20>, u: &SVector<T, 8>) -> SVector<T, 20> {
         let tr = EulerTrig::new(x[idx::PHI], x[idx::THETA], x[idx::PSI]);
         let r = tr.ned_from_body();
         let nu: [T; 6] = core::array::from_fn(|i| x[idx::U + i]);
-        let a: [T; MAX_ACTUATORS] = core::array::from_fn(|i| x[idx::ACT + i]);
-        let uu: [T; MAX_ACTUATORS] = core::array::from_fn(|i| u[i]);
-        let (nu_dot, a_dot) = self.body_rates(&r, &nu, &a, &uu);
+        // The actuator states and commands in place (fixed lengths: no copies, no checks).
+        let a = fixed::<T, MAX_ACTUATORS>(&x.as_slice()[idx::ACT..]);
+        let uu = fixed::<T, MAX_ACTUATORS>(u.as_slice());
+        let (nu_dot, a_dot) = self.body_rates(&r, &nu, a, uu);
         let p_dot = mat3_mul_vec(&r, &[nu[0], nu[1], nu[2]]);
         let e_dot = tr.euler_rates(&[nu[3], nu[4], nu[5]]);
         let mut dx = SVector::<T, 20>::zeros();

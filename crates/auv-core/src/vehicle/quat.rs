@@ -2,7 +2,7 @@
 
 use nalgebra::SVector;
 
-use super::{Vehicle, idx, idx_quat};
+use super::{Vehicle, fixed, idx, idx_quat};
 use crate::actuators::MAX_ACTUATORS;
 use crate::kinematics::{
     euler_from_quat, mat3_mul_vec, quat_from_euler, quat_rates, rotation_quat,
@@ -83,9 +83,9 @@ impl Dynamics<21, 8> for VehicleQuat {
         let qn = q.map(|v| v * inv);
         let r = rotation_quat(&qn);
         let nu: [T; 6] = core::array::from_fn(|i| x[idx_quat::U + i]);
-        let a: [T; MAX_ACTUATORS] = core::array::from_fn(|i| x[idx_quat::ACT + i]);
-        let uu: [T; MAX_ACTUATORS] = core::array::from_fn(|i| u[i]);
-        let (nu_dot, a_dot) = self.vehicle.body_rates(&r, &nu, &a, &uu);
+        let a = fixed::<T, MAX_ACTUATORS>(&x.as_slice()[idx_quat::ACT..]);
+        let uu = fixed::<T, MAX_ACTUATORS>(u.as_slice());
+        let (nu_dot, a_dot) = self.vehicle.body_rates(&r, &nu, a, uu);
         let p_dot = mat3_mul_vec(&r, &[nu[0], nu[1], nu[2]]);
         let q_dot = quat_rates(&q, &[nu[3], nu[4], nu[5]]);
         let mut dx = SVector::<T, 21>::zeros();
