@@ -245,8 +245,14 @@ pub(crate) struct ActuatorTerms {
     n_thrusters: usize,
     /// All thrusters of the list use the same advance speed (`Some`), so it is chosen once.
     advance: Option<AdvanceSpeed>,
+    /// Some thruster's line of action misses the origin (`r x d != 0`); without, the moment
+    /// arm products are skipped.
+    thrust_arms: bool,
     fins: [FinTerm; MAX_ACTUATORS],
     n_fins: usize,
+    /// Some fin has a surge lift component or a drag moment (`r x e_x != 0`); without, a fin's
+    /// lift acts on entries 1..6 only and its drag on surge only.
+    fin_full_columns: bool,
 }
 
 /// A thruster: `tau += T [d; r x d] + Q [0; d]`.
@@ -301,8 +307,10 @@ impl ActuatorTerms {
             thrusters: [NO_THRUSTER; MAX_ACTUATORS],
             n_thrusters: 0,
             advance: None,
+            thrust_arms: false,
             fins: [NO_FIN; MAX_ACTUATORS],
             n_fins: 0,
+            fin_full_columns: false,
         };
         for (state, a) in actuators.iter().take(MAX_ACTUATORS).enumerate() {
             match a {
@@ -362,6 +370,12 @@ impl ActuatorTerms {
         {
             me.advance = Some(first);
         }
+        me.thrust_arms = me.thrusters[..me.n_thrusters]
+            .iter()
+            .any(|t| t.arm.iter().any(|v| *v != 0.0));
+        me.fin_full_columns = me.fins[..me.n_fins]
+            .iter()
+            .any(|f| f.lift[0] != 0.0 || f.drag[1..].iter().any(|v| *v != 0.0));
         me
     }
 
@@ -375,10 +389,47 @@ impl ActuatorTerms {
         s: &Speeds<T>,
     ) -> [T; 6] {
         let mut tau = [T::zero(); 6];
+        if self.thrust_arms {
+            self.add_thrusters::<T, true>(&mut tau, a, nu_r, s);
+        } else {
+            self.add_thrusters::<T, false>(&mut tau, a, nu_r, s);
+        }
+        let (u, v, w) = (nu_r[0], nu_r[1], nu_r[2]);
+        for f in &self.fins[..self.n_fins] {
+            let delta = a[f.state].clamp_re(-f.delta_max, f.delta_max);
+            // Flow speed squared in the fin's plane.
+            let along = u * f.hinge[0] + v * f.hinge[1] + w * f.hinge[2];
+            let sl = (s.ur2 - along * along) * delta;
+            let sd = sl * delta;
+            if self.fin_full_columns {
+                for k in 0..6 {
+                    tau[k] += sl * f.lift[k] + sd * f.drag[k];
+                }
+            } else {
+                tau[0] += sd * f.drag[0];
+                for k in 1..6 {
+                    tau[k] += sl * f.lift[k];
+                }
+            }
+        }
+        tau
+    }
+
+    /// Adds the thrusters' forces; `ARMS`: with the moment arm products.
+    #[inline(always)]
+    fn add_thrusters<T: Real, const ARMS: bool>(
+        &self,
+        tau: &mut [T; 6],
+        a: &[T; MAX_ACTUATORS],
+        nu_r: &[T; 6],
+        s: &Speeds<T>,
+    ) {
         match self.advance {
-            Some(AdvanceSpeed::GroundSpeed) => self.add_thrusters(&mut tau, a, |_| s.ug),
-            Some(AdvanceSpeed::RelativeSpeed) => self.add_thrusters(&mut tau, a, |_| s.ur),
-            Some(AdvanceSpeed::AxialRelative) => self.add_thrusters(&mut tau, a, |d| {
+            Some(AdvanceSpeed::GroundSpeed) => self.add_thrusters_with::<T, ARMS>(tau, a, |_| s.ug),
+            Some(AdvanceSpeed::RelativeSpeed) => {
+                self.add_thrusters_with::<T, ARMS>(tau, a, |_| s.ur)
+            }
+            Some(AdvanceSpeed::AxialRelative) => self.add_thrusters_with::<T, ARMS>(tau, a, |d| {
                 nu_r[0] * d[0] + nu_r[1] * d[1] + nu_r[2] * d[2]
             }),
             None => {
@@ -390,41 +441,30 @@ impl ActuatorTerms {
                         AdvanceSpeed::RelativeSpeed => s.ur,
                         AdvanceSpeed::GroundSpeed => s.ug,
                     };
-                    t.add(&mut tau, a[t.state], ua);
+                    t.add::<T, ARMS>(tau, a[t.state], ua);
                 }
             }
         }
-        let (u, v, w) = (nu_r[0], nu_r[1], nu_r[2]);
-        for f in &self.fins[..self.n_fins] {
-            let delta = a[f.state].clamp_re(-f.delta_max, f.delta_max);
-            // Flow speed squared in the fin's plane.
-            let along = u * f.hinge[0] + v * f.hinge[1] + w * f.hinge[2];
-            let sl = (s.ur2 - along * along) * delta;
-            let sd = sl * delta;
-            for k in 0..6 {
-                tau[k] += sl * f.lift[k] + sd * f.drag[k];
-            }
-        }
-        tau
     }
 
     #[inline(always)]
-    fn add_thrusters<T: Real>(
+    fn add_thrusters_with<T: Real, const ARMS: bool>(
         &self,
         tau: &mut [T; 6],
         a: &[T; MAX_ACTUATORS],
         ua: impl Fn(&[f64; 3]) -> T,
     ) {
         for t in &self.thrusters[..self.n_thrusters] {
-            t.add(tau, a[t.state], ua(&t.dir));
+            t.add::<T, ARMS>(tau, a[t.state], ua(&t.dir));
         }
     }
 }
 
 impl ThrusterTerm {
-    /// Adds the force of state `a` with advance speed `ua` (before the wake factor).
+    /// Adds the force of state `a` with advance speed `ua` (before the wake factor); `ARMS`:
+    /// with the moment of the thrust about the origin (without, it is zero).
     #[inline(always)]
-    fn add<T: Real>(&self, tau: &mut [T; 6], a: T, ua: T) {
+    fn add<T: Real, const ARMS: bool>(&self, tau: &mut [T; 6], a: T, ua: T) {
         let n = a.clamp_re(-self.n_max, self.n_max);
         let nn = n.sq_signed();
         let nu_a = n.abs() * ua;
@@ -433,7 +473,11 @@ impl ThrusterTerm {
         let torque = nn * c[2] + nu_a * c[3];
         for k in 0..3 {
             tau[k] += thrust * self.dir[k];
-            tau[3 + k] += thrust * self.arm[k] + torque * self.dir[k];
+            if ARMS {
+                tau[3 + k] += thrust * self.arm[k] + torque * self.dir[k];
+            } else {
+                tau[3 + k] += torque * self.dir[k];
+            }
         }
     }
 }
@@ -482,6 +526,106 @@ mod tests {
         assert!((rud[5] + 0.8 * 1.026).abs() < 1e-12);
         let st = Actuator::Fin(fin([0.0, 1.0, 0.0])).force(0.1, &nu, &nu, 1026.0);
         assert!(st[2] < 0.0 && st[4] < 0.0);
+    }
+
+    fn thruster(position: [f64; 3], direction: [f64; 3], advance: AdvanceSpeed) -> Thruster {
+        Thruster {
+            position_m: position,
+            direction,
+            t_nn_forward: 0.01,
+            t_nn_reverse: 0.008,
+            t_nu_forward: -0.02,
+            t_nu_reverse: -0.015,
+            q_nn_forward: 0.001,
+            q_nn_reverse: 0.0008,
+            q_nu_forward: -0.002,
+            q_nu_reverse: -0.0015,
+            wake_fraction: 0.1,
+            advance_speed: advance,
+            n_max_rps: 30.0,
+            time_constant_s: 0.1,
+            rate_limit: f64::INFINITY,
+        }
+    }
+
+    /// The per-kind terms the vehicle evaluates give the sum of [`Actuator::force`] over the
+    /// actuators: with and without moment arms and full fin columns, mixed advance speeds,
+    /// fins before thrusters in the input order, forward and reverse shaft speeds.
+    #[test]
+    fn terms_match_per_actuator_forces() {
+        let s2 = 0.5_f64.sqrt();
+        let mut off_axis = fin([0.0, s2, s2]);
+        off_axis.position_m = [-0.7, 0.1, -0.05];
+        let sets: [&[Actuator]; 4] = [
+            // On-axis propeller and fins on the x axis (the compact paths).
+            &[
+                Actuator::Thruster(thruster(
+                    [0.0; 3],
+                    [1.0, 0.0, 0.0],
+                    AdvanceSpeed::GroundSpeed,
+                )),
+                Actuator::Fin(fin([0.0, 0.0, 1.0])),
+                Actuator::Fin(fin([0.0, 1.0, 0.0])),
+            ],
+            // Off-axis thrusters with mixed advance speeds, an off-axis fin first.
+            &[
+                Actuator::Fin(off_axis),
+                Actuator::Thruster(thruster(
+                    [0.3, -0.2, 0.1],
+                    [1.0, 0.0, 0.0],
+                    AdvanceSpeed::AxialRelative,
+                )),
+                Actuator::Thruster(thruster(
+                    [0.0, 0.2, 0.0],
+                    [0.0, s2, s2],
+                    AdvanceSpeed::RelativeSpeed,
+                )),
+            ],
+            &[Actuator::Thruster(thruster(
+                [0.1, 0.0, 0.2],
+                [0.0, 0.0, 1.0],
+                AdvanceSpeed::AxialRelative,
+            ))],
+            &[],
+        ];
+        let nu_r = [1.5, -0.2, 0.1, 0.05, -0.03, 0.08];
+        let nu = [1.6, -0.1, 0.1, 0.05, -0.03, 0.08];
+        let rho = 1025.0;
+        for acts in sets {
+            let terms = ActuatorTerms::new(acts, rho);
+            for sign in [1.0, -1.0] {
+                let mut a = [0.0; MAX_ACTUATORS];
+                for (i, act) in acts.iter().enumerate() {
+                    a[i] = match act {
+                        Actuator::Thruster(_) => sign * (20.0 + i as f64),
+                        Actuator::Fin(_) => sign * 0.1 * (1.0 + i as f64),
+                    };
+                }
+                let ur2 = nu_r[0] * nu_r[0] + nu_r[1] * nu_r[1] + nu_r[2] * nu_r[2];
+                let ug2 = nu[0] * nu[0] + nu[1] * nu[1] + nu[2] * nu[2];
+                let sp = Speeds {
+                    ur2,
+                    ur: ur2.sqrt(),
+                    ug: ug2.sqrt(),
+                };
+                let got = terms.force(&a, &nu_r, &sp);
+                let mut want = [0.0; 6];
+                for (i, act) in acts.iter().enumerate() {
+                    let f = act.force(a[i], &nu_r, &nu, rho);
+                    for k in 0..6 {
+                        want[k] += f[k];
+                    }
+                }
+                for k in 0..6 {
+                    assert!(
+                        (got[k] - want[k]).abs() <= 1e-12 * (1.0 + want[k].abs()),
+                        "entry {k}: {} vs {}",
+                        got[k],
+                        want[k]
+                    );
+                }
+            }
+        }
     }
 
     /// Lag, saturation and rate limit of the state equation.
