@@ -235,6 +235,253 @@ impl Actuator {
     }
 }
 
+/// The actuators of a vehicle in the form its right-hand side evaluates them, built once with
+/// the vehicle: one homogeneous list per kind (no per-slot `match`), every constant that does
+/// not depend on the state folded in (wake factor, `0.5 rho A`, lift direction and moment arm
+/// as a generalized-force column), the advance speed's choice made once per list.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ActuatorTerms {
+    thrusters: [ThrusterTerm; MAX_ACTUATORS],
+    n_thrusters: usize,
+    /// All thrusters of the list use the same advance speed (`Some`), so it is chosen once.
+    advance: Option<AdvanceSpeed>,
+    /// Some thruster's line of action misses the origin (`r x d != 0`); without, the moment
+    /// arm products are skipped.
+    thrust_arms: bool,
+    fins: [FinTerm; MAX_ACTUATORS],
+    n_fins: usize,
+    /// Some fin has a surge lift component or a drag moment (`r x e_x != 0`); without, a fin's
+    /// lift acts on entries 1..6 only and its drag on surge only.
+    fin_full_columns: bool,
+}
+
+/// A thruster: `tau += T [d; r x d] + Q [0; d]`.
+#[derive(Debug, Clone, Copy)]
+struct ThrusterTerm {
+    /// Index of its state (input order).
+    state: usize,
+    n_max: f64,
+    /// `[T_nn, (1 - w) T_nu, Q_nn, (1 - w) Q_nu]`, for `n > 0` then `n <= 0`.
+    coef: [[f64; 4]; 2],
+    advance: AdvanceSpeed,
+    /// Unit direction `d`.
+    dir: [f64; 3],
+    /// `r x d`.
+    arm: [f64; 3],
+}
+
+/// A fin: with `U_f^2 delta = s`, `tau += s L + s delta D`.
+#[derive(Debug, Clone, Copy)]
+struct FinTerm {
+    state: usize,
+    delta_max: f64,
+    /// Hinge axis `h`.
+    hinge: [f64; 3],
+    /// `0.5 rho A CL_delta [l; r x l]`.
+    lift: [f64; 6],
+    /// `0.5 rho A CD_delta2 [-e_x; -(r x e_x)]`.
+    drag: [f64; 6],
+}
+
+const NO_THRUSTER: ThrusterTerm = ThrusterTerm {
+    state: 0,
+    n_max: 0.0,
+    coef: [[0.0; 4]; 2],
+    advance: AdvanceSpeed::AxialRelative,
+    dir: [0.0; 3],
+    arm: [0.0; 3],
+};
+
+const NO_FIN: FinTerm = FinTerm {
+    state: 0,
+    delta_max: 0.0,
+    hinge: [0.0; 3],
+    lift: [0.0; 6],
+    drag: [0.0; 6],
+};
+
+impl ActuatorTerms {
+    /// The terms of `actuators` (at most [`MAX_ACTUATORS`]) in water of density `rho`.
+    pub(crate) fn new(actuators: &[Actuator], rho: f64) -> Self {
+        let mut me = Self {
+            thrusters: [NO_THRUSTER; MAX_ACTUATORS],
+            n_thrusters: 0,
+            advance: None,
+            thrust_arms: false,
+            fins: [NO_FIN; MAX_ACTUATORS],
+            n_fins: 0,
+            fin_full_columns: false,
+        };
+        for (state, a) in actuators.iter().take(MAX_ACTUATORS).enumerate() {
+            match a {
+                Actuator::Thruster(t) => {
+                    let k = 1.0 - t.wake_fraction;
+                    me.thrusters[me.n_thrusters] = ThrusterTerm {
+                        state,
+                        n_max: t.n_max_rps,
+                        coef: [
+                            [
+                                t.t_nn_forward,
+                                k * t.t_nu_forward,
+                                t.q_nn_forward,
+                                k * t.q_nu_forward,
+                            ],
+                            [
+                                t.t_nn_reverse,
+                                k * t.t_nu_reverse,
+                                t.q_nn_reverse,
+                                k * t.q_nu_reverse,
+                            ],
+                        ],
+                        advance: t.advance_speed,
+                        dir: t.direction,
+                        arm: cross(&t.position_m, &t.direction),
+                    };
+                    me.n_thrusters += 1;
+                }
+                Actuator::Fin(f) => {
+                    let q = 0.5 * rho * f.area_m2;
+                    let l = f.lift_direction;
+                    let rl = cross(&f.position_m, &l);
+                    let rx = cross(&f.position_m, &[1.0, 0.0, 0.0]);
+                    let (kl, kd) = (q * f.cl_delta, q * f.cd_delta2);
+                    me.fins[me.n_fins] = FinTerm {
+                        state,
+                        delta_max: f.delta_max_rad,
+                        hinge: f.hinge_axis,
+                        lift: [
+                            kl * l[0],
+                            kl * l[1],
+                            kl * l[2],
+                            kl * rl[0],
+                            kl * rl[1],
+                            kl * rl[2],
+                        ],
+                        drag: [-kd, 0.0, 0.0, -kd * rx[0], -kd * rx[1], -kd * rx[2]],
+                    };
+                    me.n_fins += 1;
+                }
+            }
+        }
+        let first = me.thrusters[0].advance;
+        if me.thrusters[..me.n_thrusters]
+            .iter()
+            .all(|t| t.advance == first)
+        {
+            me.advance = Some(first);
+        }
+        me.thrust_arms = me.thrusters[..me.n_thrusters]
+            .iter()
+            .any(|t| t.arm.iter().any(|v| *v != 0.0));
+        me.fin_full_columns = me.fins[..me.n_fins]
+            .iter()
+            .any(|f| f.lift[0] != 0.0 || f.drag[1..].iter().any(|v| *v != 0.0));
+        me
+    }
+
+    /// The generalized force of all actuators in states `a` (indexed as the input), with
+    /// relative velocity `nu_r` and the shared speeds `s`.
+    #[inline(always)]
+    pub(crate) fn force<T: Real>(
+        &self,
+        a: &[T; MAX_ACTUATORS],
+        nu_r: &[T; 6],
+        s: &Speeds<T>,
+    ) -> [T; 6] {
+        let mut tau = [T::zero(); 6];
+        if self.thrust_arms {
+            self.add_thrusters::<T, true>(&mut tau, a, nu_r, s);
+        } else {
+            self.add_thrusters::<T, false>(&mut tau, a, nu_r, s);
+        }
+        let (u, v, w) = (nu_r[0], nu_r[1], nu_r[2]);
+        for f in &self.fins[..self.n_fins] {
+            let delta = a[f.state].clamp_re(-f.delta_max, f.delta_max);
+            // Flow speed squared in the fin's plane.
+            let along = u * f.hinge[0] + v * f.hinge[1] + w * f.hinge[2];
+            let sl = (s.ur2 - along * along) * delta;
+            let sd = sl * delta;
+            if self.fin_full_columns {
+                for k in 0..6 {
+                    tau[k] += sl * f.lift[k] + sd * f.drag[k];
+                }
+            } else {
+                tau[0] += sd * f.drag[0];
+                for k in 1..6 {
+                    tau[k] += sl * f.lift[k];
+                }
+            }
+        }
+        tau
+    }
+
+    /// Adds the thrusters' forces; `ARMS`: with the moment arm products.
+    #[inline(always)]
+    fn add_thrusters<T: Real, const ARMS: bool>(
+        &self,
+        tau: &mut [T; 6],
+        a: &[T; MAX_ACTUATORS],
+        nu_r: &[T; 6],
+        s: &Speeds<T>,
+    ) {
+        match self.advance {
+            Some(AdvanceSpeed::GroundSpeed) => self.add_thrusters_with::<T, ARMS>(tau, a, |_| s.ug),
+            Some(AdvanceSpeed::RelativeSpeed) => {
+                self.add_thrusters_with::<T, ARMS>(tau, a, |_| s.ur)
+            }
+            Some(AdvanceSpeed::AxialRelative) => self.add_thrusters_with::<T, ARMS>(tau, a, |d| {
+                nu_r[0] * d[0] + nu_r[1] * d[1] + nu_r[2] * d[2]
+            }),
+            None => {
+                for t in &self.thrusters[..self.n_thrusters] {
+                    let ua = match t.advance {
+                        AdvanceSpeed::AxialRelative => {
+                            nu_r[0] * t.dir[0] + nu_r[1] * t.dir[1] + nu_r[2] * t.dir[2]
+                        }
+                        AdvanceSpeed::RelativeSpeed => s.ur,
+                        AdvanceSpeed::GroundSpeed => s.ug,
+                    };
+                    t.add::<T, ARMS>(tau, a[t.state], ua);
+                }
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn add_thrusters_with<T: Real, const ARMS: bool>(
+        &self,
+        tau: &mut [T; 6],
+        a: &[T; MAX_ACTUATORS],
+        ua: impl Fn(&[f64; 3]) -> T,
+    ) {
+        for t in &self.thrusters[..self.n_thrusters] {
+            t.add::<T, ARMS>(tau, a[t.state], ua(&t.dir));
+        }
+    }
+}
+
+impl ThrusterTerm {
+    /// Adds the force of state `a` with advance speed `ua` (before the wake factor); `ARMS`:
+    /// with the moment of the thrust about the origin (without, it is zero).
+    #[inline(always)]
+    fn add<T: Real, const ARMS: bool>(&self, tau: &mut [T; 6], a: T, ua: T) {
+        let n = a.clamp_re(-self.n_max, self.n_max);
+        let nn = n.sq_signed();
+        let nu_a = n.abs() * ua;
+        let c = &self.coef[usize::from(n.re() <= 0.0)];
+        let thrust = nn * c[0] + nu_a * c[1];
+        let torque = nn * c[2] + nu_a * c[3];
+        for k in 0..3 {
+            tau[k] += thrust * self.dir[k];
+            if ARMS {
+                tau[3 + k] += thrust * self.arm[k] + torque * self.dir[k];
+            } else {
+                tau[3 + k] += torque * self.dir[k];
+            }
+        }
+    }
+}
+
 /// The allocation matrix `T` (6 x [`MAX_ACTUATORS`], unused columns zero) of a set of
 /// actuators: `tau = T f` with `f` the thrusts and lifts (N).
 pub fn allocation_matrix(actuators: &[Actuator]) -> [[f64; MAX_ACTUATORS]; 6] {
@@ -279,6 +526,106 @@ mod tests {
         assert!((rud[5] + 0.8 * 1.026).abs() < 1e-12);
         let st = Actuator::Fin(fin([0.0, 1.0, 0.0])).force(0.1, &nu, &nu, 1026.0);
         assert!(st[2] < 0.0 && st[4] < 0.0);
+    }
+
+    fn thruster(position: [f64; 3], direction: [f64; 3], advance: AdvanceSpeed) -> Thruster {
+        Thruster {
+            position_m: position,
+            direction,
+            t_nn_forward: 0.01,
+            t_nn_reverse: 0.008,
+            t_nu_forward: -0.02,
+            t_nu_reverse: -0.015,
+            q_nn_forward: 0.001,
+            q_nn_reverse: 0.0008,
+            q_nu_forward: -0.002,
+            q_nu_reverse: -0.0015,
+            wake_fraction: 0.1,
+            advance_speed: advance,
+            n_max_rps: 30.0,
+            time_constant_s: 0.1,
+            rate_limit: f64::INFINITY,
+        }
+    }
+
+    /// The per-kind terms the vehicle evaluates give the sum of [`Actuator::force`] over the
+    /// actuators: with and without moment arms and full fin columns, mixed advance speeds,
+    /// fins before thrusters in the input order, forward and reverse shaft speeds.
+    #[test]
+    fn terms_match_per_actuator_forces() {
+        let s2 = 0.5_f64.sqrt();
+        let mut off_axis = fin([0.0, s2, s2]);
+        off_axis.position_m = [-0.7, 0.1, -0.05];
+        let sets: [&[Actuator]; 4] = [
+            // On-axis propeller and fins on the x axis (the compact paths).
+            &[
+                Actuator::Thruster(thruster(
+                    [0.0; 3],
+                    [1.0, 0.0, 0.0],
+                    AdvanceSpeed::GroundSpeed,
+                )),
+                Actuator::Fin(fin([0.0, 0.0, 1.0])),
+                Actuator::Fin(fin([0.0, 1.0, 0.0])),
+            ],
+            // Off-axis thrusters with mixed advance speeds, an off-axis fin first.
+            &[
+                Actuator::Fin(off_axis),
+                Actuator::Thruster(thruster(
+                    [0.3, -0.2, 0.1],
+                    [1.0, 0.0, 0.0],
+                    AdvanceSpeed::AxialRelative,
+                )),
+                Actuator::Thruster(thruster(
+                    [0.0, 0.2, 0.0],
+                    [0.0, s2, s2],
+                    AdvanceSpeed::RelativeSpeed,
+                )),
+            ],
+            &[Actuator::Thruster(thruster(
+                [0.1, 0.0, 0.2],
+                [0.0, 0.0, 1.0],
+                AdvanceSpeed::AxialRelative,
+            ))],
+            &[],
+        ];
+        let nu_r = [1.5, -0.2, 0.1, 0.05, -0.03, 0.08];
+        let nu = [1.6, -0.1, 0.1, 0.05, -0.03, 0.08];
+        let rho = 1025.0;
+        for acts in sets {
+            let terms = ActuatorTerms::new(acts, rho);
+            for sign in [1.0, -1.0] {
+                let mut a = [0.0; MAX_ACTUATORS];
+                for (i, act) in acts.iter().enumerate() {
+                    a[i] = match act {
+                        Actuator::Thruster(_) => sign * (20.0 + i as f64),
+                        Actuator::Fin(_) => sign * 0.1 * (1.0 + i as f64),
+                    };
+                }
+                let ur2 = nu_r[0] * nu_r[0] + nu_r[1] * nu_r[1] + nu_r[2] * nu_r[2];
+                let ug2 = nu[0] * nu[0] + nu[1] * nu[1] + nu[2] * nu[2];
+                let sp = Speeds {
+                    ur2,
+                    ur: ur2.sqrt(),
+                    ug: ug2.sqrt(),
+                };
+                let got = terms.force(&a, &nu_r, &sp);
+                let mut want = [0.0; 6];
+                for (i, act) in acts.iter().enumerate() {
+                    let f = act.force(a[i], &nu_r, &nu, rho);
+                    for k in 0..6 {
+                        want[k] += f[k];
+                    }
+                }
+                for k in 0..6 {
+                    assert!(
+                        (got[k] - want[k]).abs() <= 1e-12 * (1.0 + want[k].abs()),
+                        "entry {k}: {} vs {}",
+                        got[k],
+                        want[k]
+                    );
+                }
+            }
+        }
     }
 
     /// Lag, saturation and rate limit of the state equation.

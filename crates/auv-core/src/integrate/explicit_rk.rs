@@ -131,30 +131,31 @@ impl<X: OdeState, const S: usize, M: Method<S>> ExplicitRk<X, S, M> {
                 continue;
             }
             {
-                // x + h sum_j a_ij k_j, the first term fused with the copy of x (the same
-                // operations in the same order as copying first).
+                // x + h sum_j a_ij k_j, the first nonzero term fused with the copy of x (the
+                // same operations in the same order as copying first). Which terms are
+                // nonzero is a property of the constant tableau, so no flag is carried
+                // through the loops over the state.
                 let xs = x.as_slice();
                 let ts = self.tmp.as_mut_slice();
-                let mut copied = false;
-                for j in 0..i {
-                    let a = tab.a[i][j];
-                    if a != 0.0 {
-                        let ks = self.k[j].as_slice();
-                        let ha = h * a;
-                        if copied {
-                            for m in 0..n {
-                                ts[m] += ha * ks[m];
+                match (0..i).find(|&j| tab.a[i][j] != 0.0) {
+                    None => ts[..n].copy_from_slice(&xs[..n]),
+                    Some(j0) => {
+                        let ks = self.k[j0].as_slice();
+                        let ha = h * tab.a[i][j0];
+                        for m in 0..n {
+                            ts[m] = xs[m] + ha * ks[m];
+                        }
+                        for j in j0 + 1..i {
+                            let a = tab.a[i][j];
+                            if a != 0.0 {
+                                let ks = self.k[j].as_slice();
+                                let ha = h * a;
+                                for m in 0..n {
+                                    ts[m] += ha * ks[m];
+                                }
                             }
-                        } else {
-                            for m in 0..n {
-                                ts[m] = xs[m] + ha * ks[m];
-                            }
-                            copied = true;
                         }
                     }
-                }
-                if !copied {
-                    ts[..n].copy_from_slice(&xs[..n]);
                 }
             }
             sys.rhs(t + tab.c[i] * h, &self.tmp, u, &mut self.k[i]);
@@ -191,20 +192,29 @@ impl<X: OdeState, const S: usize, M: Method<S>> ExplicitRk<X, S, M> {
         self.stages(sys, *t, x, u, h);
         // In place, in the order `combine` sums (bit for bit the same result): a fixed-step
         // method has no dense output, so the previous state need not be kept.
-        {
+        // One pass over the state: each component gets its stage terms in stage order and
+        // is checked for finiteness on the way: `0 v` is 0 for a finite `v` and NaN
+        // otherwise, a float compare that vectorises (as does the non-short-circuit `&`).
+        let finite = {
             let xs = x.as_mut_slice();
+            let n = xs.len();
             let b = &M::TABLEAU.b;
-            for j in 0..S {
-                if b[j] != 0.0 {
-                    let ks = self.k[j].as_slice();
-                    let hw = h * b[j];
-                    for (xm, km) in xs.iter_mut().zip(ks) {
-                        *xm += hw * km;
+            let hw: [f64; S] = core::array::from_fn(|j| h * b[j]);
+            let ks: [&[f64]; S] = core::array::from_fn(|j| &self.k[j].as_slice()[..n]);
+            let mut finite = true;
+            for m in 0..n {
+                let mut v = xs[m];
+                for j in 0..S {
+                    if b[j] != 0.0 {
+                        v += hw[j] * ks[j][m];
                     }
                 }
+                xs[m] = v;
+                finite &= v * 0.0 == 0.0;
             }
-        }
-        if !x.as_slice().iter().all(|v| v.is_finite()) {
+            finite
+        };
+        if !finite {
             return Err(Error::NonFiniteState { t_secs: *t + h });
         }
         self.t_prev = *t;
