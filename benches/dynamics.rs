@@ -5,7 +5,9 @@
 //! library's general actuator and added-mass formulas, so library vs `hand_general` is the cost
 //! of the abstractions (generic scalar, traits, integrator engine) and `hand_general` vs `hand`
 //! the cost of generality. Before timing, each hand-written RHS is checked against the
-//! library's at a cruising, turning state (agreement to round-off).
+//! library's at a cruising, turning state (agreement to round-off). The hand-written kernels
+//! take sine and cosine together (`libm::sincos`), as the library does: the comparison is of
+//! the structure, not of a trigonometric shortcut only one side has.
 //!
 //! `cargo bench --bench dynamics` (short by default: 10 samples, 1 s each).
 
@@ -111,9 +113,9 @@ impl HandRemus {
 
     #[inline(always)]
     fn rhs(&self, x: &[f64; 20], cmd: &[f64; 8]) -> [f64; 20] {
-        let (sphi, cphi) = (libm::sin(x[3]), libm::cos(x[3]));
-        let (sth, cth) = (libm::sin(x[4]), libm::cos(x[4]));
-        let (spsi, cpsi) = (libm::sin(x[5]), libm::cos(x[5]));
+        let (sphi, cphi) = libm::sincos(x[3]);
+        let (sth, cth) = libm::sincos(x[4]);
+        let (spsi, cpsi) = libm::sincos(x[5]);
         let [u, v, w, p, q, r] = [x[6], x[7], x[8], x[9], x[10], x[11]];
         let ur2 = u * u + v * v + w * w;
         let ur = ur2.sqrt();
@@ -271,9 +273,9 @@ impl HandGeneral {
     #[inline(always)]
     fn rhs(&self, x: &[f64; 20], cmd: &[f64; 8]) -> [f64; 20] {
         let b = &self.base;
-        let (sphi, cphi) = (libm::sin(x[3]), libm::cos(x[3]));
-        let (sth, cth) = (libm::sin(x[4]), libm::cos(x[4]));
-        let (spsi, cpsi) = (libm::sin(x[5]), libm::cos(x[5]));
+        let (sphi, cphi) = libm::sincos(x[3]);
+        let (sth, cth) = libm::sincos(x[4]);
+        let (spsi, cpsi) = libm::sincos(x[5]);
         let nu = [x[6], x[7], x[8], x[9], x[10], x[11]];
         let [u, v, w, p, q, r] = nu;
         let ur2 = u * u + v * v + w * w;
@@ -456,9 +458,9 @@ impl HandPlain {
 
     #[inline(always)]
     fn rhs(&self, x: &[f64; 12], tau: &[f64; 6]) -> [f64; 12] {
-        let (sphi, cphi) = (libm::sin(x[3]), libm::cos(x[3]));
-        let (sth, cth) = (libm::sin(x[4]), libm::cos(x[4]));
-        let (spsi, cpsi) = (libm::sin(x[5]), libm::cos(x[5]));
+        let (sphi, cphi) = libm::sincos(x[3]);
+        let (sth, cth) = libm::sincos(x[4]);
+        let (spsi, cpsi) = libm::sincos(x[5]);
         let [u, v, w, p, q, r] = [x[6], x[7], x[8], x[9], x[10], x[11]];
         let m = &self.m;
         let (p1, p2) = (
