@@ -7,29 +7,33 @@
 //! evaluation at the origin and one per unit state and per unit input, exact for an affine
 //! map ([`AffineForm::new`]).
 //!
-//! Over an interval of length `h` with a constant input, the state and its sensitivities,
+//! Over a stretch of time with a constant input, the state and its sensitivities,
 //! `z = [x, S_1, ..., S_nd]`, obey the linear system `z' = Ã z + g` with the block lower
 //! triangular `Ã = [[A, 0], [A_d, A]]` and `g = [B u + c; B_d u + c_d]` (`A_d = dA/dd`), whose
-//! solution is the series
+//! solution `tau` seconds on is the series
 //!
 //! ```text
-//! z(h) = z(0) + sum_{m >= 1} h^m / m! Ã^(m-1) w,    w = Ã z(0) + g,
+//! z(tau) = z(0) + sum_{m = 1..M} tau^m / m! u_m,    u_1 = Ã z(0) + g,  u_{m+1} = Ã u_m.
 //! ```
 //!
-//! evaluated by Horner's rule. The series is cut after the first `M` terms with
-//! `(rho h)^M / M! <= 1e-13`, `rho = ||A||_inf`: the first omitted term relative to the
-//! increment, for the state and (one order slower, because of the coupling blocks `A_d`)
-//! for the sensitivities; intervals with `rho h > 1` are split into equal parts. The
-//! truncation error is so some 1e-13 of the increment per interval, seven orders below the
+//! The samples are taken in blocks of constant input no longer than `H = 1 / rho`
+//! (`rho = ||A||_inf`, 1/s; at most [`MAX_BLOCK`] samples): the coefficients `u_m` are computed
+//! once per block (a chain of `M` products with `Ã`), and every sample inside is the
+//! polynomial in its `tau` by Horner's rule, the samples of a block evaluated together. The
+//! series is cut at the smallest `M` with `(rho H)^M / M! <= 1e-13`: the first omitted term
+//! relative to the increment, for the state and (one order slower, because of the coupling
+//! blocks `A_d`) for the sensitivities; `rho H <= 1` keeps every term below the first (no
+//! cancellation) and `M <= 16`. An input change between samples ends a block there. The
+//! truncation error is so some 1e-13 of the increment per block, seven orders below the
 //! integration tolerance of the general path ([`crate::sim::default_step_control`]), and the
 //! same `M` serves with and without sensitivities, so both give the same states.
 //!
 //! The state and its sensitivities are stored per state component, `[x_i, S_1i, ...,
-//! S_nd,i]` padded to a lane width, so one product with `Ã` is `nx^2` fixed-size
-//! multiply-adds over all directions at once; the kernel is compiled for each state count up
-//! to [`MAX_STATES`] and each lane width, and for the best instruction set of the CPU
-//! (runtime dispatch; no fused multiply-add, so every CPU computes the same bits). Larger
-//! models, or more than 15 directions, go to the integrator.
+//! S_nd,i]` padded to a lane width, so one product with `Ã` is at most `2 nx^2` fixed-size
+//! multiply-adds over all directions at once (the zero entries of `A` and `A_d` skipped); the
+//! kernel is compiled for each state count up to [`MAX_STATES`] and each lane width, and for
+//! the best instruction set of the CPU (runtime dispatch; no fused multiply-add, so every CPU
+//! computes the same bits). Larger models, or more than 15 directions, go to the integrator.
 
 use crate::error::{Error, Result};
 use crate::model::{Dims, OeModel};
@@ -42,7 +46,7 @@ const SERIES_TOL: f64 = 1e-13;
 /// Lane widths: value plus sensitivity directions, padded to one of these.
 const WIDTHS: [usize; 4] = [4, 8, 12, 16];
 
-/// Series terms at most: `rho h <= 1` needs 16 for `SERIES_TOL`.
+/// Series terms at most: `rho H <= 1` needs 16 for `SERIES_TOL`.
 const MAX_TERMS: usize = 17;
 
 /// Samples per block at most (their polynomials are evaluated together).
@@ -438,7 +442,7 @@ fn outputs<const NX: usize, const W: usize>(
 /// [`crate::sim::simulate_with_inputs`] for an affine model: the exact solution at the
 /// sample times `t` (see the module documentation) written into `sim`; `Ok(false)` (nothing
 /// written) for a model the exact simulator is not compiled for. `max_steps` bounds the
-/// number of interval parts (a wildly unstable trial is an error, not a hang).
+/// number of blocks (a wildly unstable trial is an error, not a hang).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn simulate<M: OeModel + ?Sized>(
     model: &M,
