@@ -17,7 +17,7 @@
 //! ```
 //!
 //! The samples are taken in blocks of constant input no longer than `H = 1 / rho`
-//! (`rho = ||A||_inf`, 1/s; at most [`MAX_BLOCK`] samples): the coefficients `u_m` are computed
+//! (`rho = ||A||_inf`, 1/s; at most 8 samples): the coefficients `u_m` are computed
 //! once per block (a chain of `M` products with `Ã`), and every sample inside is the
 //! polynomial in its `tau` by Horner's rule, the samples of a block evaluated together. The
 //! series is cut at the smallest `M` with `(rho H)^M / M! <= 1e-13`: the first omitted term

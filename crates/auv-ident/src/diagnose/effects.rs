@@ -1,6 +1,6 @@
 //! The effect library: one file per effect of FORMATS.md ("Effect names").
 //!
-//! | effect | steering | speed | diving | dof:<axis> |
+//! | effect | steering | speed | diving | `dof:<axis>` |
 //! |---|---|---|---|---|
 //! | `surge_speed_variation` | `A (u/u0)^n_a`, `B (u/u0)^n_b` | - (u is the state) | same | - |
 //! | `ocean_current` | `v` over ground | `u` over ground (`psi` column) | - (horizontal) | - |
