@@ -161,7 +161,7 @@ pub fn cross<T: Real>(a: &[T; 3], b: &[T; 3]) -> [T; 3] {
 pub fn eta_dot_euler<T: Real>(eta: &[T; 6], nu: &[T; 6]) -> [T; 6] {
     let tr = EulerTrig::new(eta[3], eta[4], eta[5]);
     let p = mat3_mul_vec(&tr.ned_from_body(), &[nu[0], nu[1], nu[2]]);
-    let a = mat3_mul_vec(&tr.euler_rates_from_body(), &[nu[3], nu[4], nu[5]]);
+    let a = tr.euler_rates(&[nu[3], nu[4], nu[5]]);
     [p[0], p[1], p[2], a[0], a[1], a[2]]
 }
 
