@@ -46,7 +46,9 @@ pub enum Weights {
 pub struct OeParams {
     /// Most Gauss-Newton iterations (accepted steps).
     pub max_iterations: usize,
-    /// Stop when an accepted step lowers the cost by less than this fraction.
+    /// Stop when an accepted step lowers the cost by less than this fraction, or when the
+    /// Gauss-Newton model predicts that the next step cannot (`|Q^T r|^2` below this fraction
+    /// of the cost).
     pub cost_tolerance: f64,
     /// Stop when the step is below this fraction of the unknowns' norm.
     pub step_tolerance: f64,
@@ -90,7 +92,8 @@ impl Default for OeParams {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum TerminationReason {
-    /// The relative cost decrease fell below [`OeParams::cost_tolerance`].
+    /// The relative cost decrease, made or predicted, fell below
+    /// [`OeParams::cost_tolerance`].
     CostConverged,
     /// The step fell below [`OeParams::step_tolerance`].
     StepConverged,
@@ -521,6 +524,13 @@ impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
         let g_norm = gradient_norm(&rn, &qtr);
         if scaled_gradient(&self.eval, &rn, &qtr, &dcol) < self.params.gradient_tolerance {
             return Ok(self.stop(TerminationReason::GradientConverged));
+        }
+        // The linearised model's best decrease, `|r|^2 - min_d |r - J d|^2 = |Q^T r|^2`
+        // (MINPACK's predicted reduction of the Gauss-Newton step; damping and bounds only
+        // lower it): when even that is below the cost tolerance, no step can make a
+        // decrease that counts, and the simulation of one is saved.
+        if qtr.norm_squared() < self.params.cost_tolerance * self.eval.cost {
+            return self.converged(TerminationReason::CostConverged);
         }
         let n = self.vars.len();
         loop {
