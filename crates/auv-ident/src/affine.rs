@@ -238,15 +238,25 @@ fn add_scaled<const W: usize>(o: &mut [f64; W], a: f64, b: &[f64; W]) {
     }
 }
 
-/// Number of series terms for `rho h <= 1`: the smallest `M >= 2` with
-/// `(rho h)^M / M! <= SERIES_TOL`.
+/// `LIMITS[m] = (SERIES_TOL m!)^(1 / m)`: the largest `rho tau` for which `m` terms meet the
+/// tolerance, `(rho tau)^m / m! <= SERIES_TOL` (increasing in `m`; entries below 2 unused).
+fn series_limits() -> [f64; MAX_TERMS + 1] {
+    let mut lim = [0.0; MAX_TERMS + 1];
+    let mut fact = 1.0;
+    for (m, l) in lim.iter_mut().enumerate().skip(1) {
+        fact *= m as f64;
+        *l = (SERIES_TOL * fact).powf(1.0 / m as f64);
+    }
+    lim
+}
+
+/// Number of series terms for `rho_h = rho tau <= 1`: the smallest `M >= 2` with
+/// `(rho tau)^M / M! <= SERIES_TOL`, counted over the table without branches.
 #[inline(always)]
-fn series_terms(rho_h: f64) -> usize {
-    let mut term = 1.0;
-    let mut m = 0;
-    while m < 2 || term > SERIES_TOL {
-        m += 1;
-        term *= rho_h * INV[m.min(MAX_TERMS + 1)];
+fn series_terms(limits: &[f64; MAX_TERMS + 1], rho_h: f64) -> usize {
+    let mut m = 2;
+    for &l in &limits[2..MAX_TERMS] {
+        m += usize::from(rho_h > l);
     }
     m
 }
@@ -264,6 +274,8 @@ struct Propagator<'a, const NX: usize, const W: usize> {
     u: Vec<State<NX, W>>,
     /// Whether an output reads component `i` (`C[., i] != 0`).
     observed: [bool; NX],
+    /// [`series_limits`].
+    limits: [f64; MAX_TERMS + 1],
     /// Products with `Ã` so far.
     products: u64,
 }
@@ -295,6 +307,7 @@ impl<'a, const NX: usize, const W: usize> Propagator<'a, NX, W> {
             z,
             u: vec![[[0.0; W]; NX]; MAX_TERMS],
             observed: core::array::from_fn(|i| (0..form.ny).any(|c| form.c[c * NX + i] != 0.0)),
+            limits: series_limits(),
             products: 0,
         }
     }
@@ -335,7 +348,8 @@ impl<'a, const NX: usize, const W: usize> Propagator<'a, NX, W> {
         mut sample: impl FnMut(usize, &State<NX, W>),
     ) {
         let h = taus.last().copied().unwrap_or(0.0);
-        let terms = series_terms(self.form.rho * h);
+        let rho = self.form.rho;
+        let terms = series_terms(&self.limits, rho * h);
         debug_assert!(
             terms <= MAX_TERMS,
             "rho h <= 1 needs at most {MAX_TERMS} terms"
@@ -347,38 +361,43 @@ impl<'a, const NX: usize, const W: usize> Propagator<'a, NX, W> {
             u[m] = self.product(&u[m - 1], &zero, 1.0);
         }
         self.products += terms as u64;
-        // z + tau (u_1 + tau/2 (u_2 + ... + tau/M u_M)) for every sample of the block at once
-        // (independent chains, interleaved); before the block's end only the values and the
-        // sensitivities of the components the outputs read.
+        // z + tau (u_1 + tau/2 (u_2 + ... + tau/M u_M)) per sample, with the terms its own
+        // tau needs (the block's end needs all of them); before the block's end only the
+        // values and the sensitivities of the components the outputs read. The samples are
+        // independent chains, which the processor overlaps.
         let ns = taus.len();
         debug_assert!(ns <= MAX_BLOCK);
-        let full = |s: usize, r: usize| s + 1 == ns || self.observed[r];
-        let mut acc = [u[terms - 1]; MAX_BLOCK];
-        for m in (1..terms).rev() {
-            for s in 0..ns {
-                let f = taus[s] * INV[m + 1];
+        for (s, &tau) in taus.iter().enumerate() {
+            let last = s + 1 == ns;
+            let ms = if last {
+                terms
+            } else {
+                series_terms(&self.limits, rho * tau)
+            };
+            let full = |r: usize| last || self.observed[r];
+            let mut acc = u[ms - 1];
+            for m in (1..ms).rev() {
+                let f = tau * INV[m + 1];
                 for r in 0..NX {
-                    if full(s, r) {
+                    if full(r) {
                         let mut next = u[m - 1][r];
-                        add_scaled(&mut next, f, &acc[s][r]);
-                        acc[s][r] = next;
+                        add_scaled(&mut next, f, &acc[r]);
+                        acc[r] = next;
                     } else {
-                        acc[s][r][0] = u[m - 1][r][0] + f * acc[s][r][0];
+                        acc[r][0] = u[m - 1][r][0] + f * acc[r][0];
                     }
                 }
             }
-        }
-        for s in 0..ns {
             let mut state = self.z;
             for r in 0..NX {
-                if full(s, r) {
-                    add_scaled(&mut state[r], taus[s], &acc[s][r]);
+                if full(r) {
+                    add_scaled(&mut state[r], tau, &acc[r]);
                 } else {
-                    state[r][0] += taus[s] * acc[s][r][0];
+                    state[r][0] += tau * acc[r][0];
                 }
             }
             sample(s, &state);
-            if s + 1 == ns {
+            if last {
                 self.z = state;
             }
         }
