@@ -261,6 +261,73 @@ fn series_terms(limits: &[f64; MAX_TERMS + 1], rho_h: f64) -> usize {
     m
 }
 
+/// A power `Ã^m = [[P, 0], [L_d, P]]` of the augmented matrix: `P = A^m` and the coupling
+/// blocks `L_d` in lanes (lane 0 zero), with the entries that are zero in every lane marked
+/// (skipped: the same branches for every block, so they predict perfectly).
+#[derive(Clone, Copy)]
+struct Power<const NX: usize, const W: usize> {
+    p: [[f64; NX]; NX],
+    l: [[[f64; W]; NX]; NX],
+    l_nz: [[bool; NX]; NX],
+}
+
+impl<const NX: usize, const W: usize> Power<NX, W> {
+    fn new(p: [[f64; NX]; NX], l: [[[f64; W]; NX]; NX]) -> Self {
+        let mut l_nz = [[false; NX]; NX];
+        for i in 0..NX {
+            for j in 0..NX {
+                l_nz[i][j] = l[i][j].iter().any(|&v| v != 0.0);
+            }
+        }
+        Self { p, l, l_nz }
+    }
+
+    /// `Ã^0 ... Ã^(MAX_TERMS - 1)` by `Ã^m = Ã Ã^(m-1)`: `P_m = A P_(m-1)`,
+    /// `L_m = A_d P_(m-1) + A L_(m-1)`. A few thousand operations per simulation.
+    fn table(a: &[[f64; NX]; NX], da: &[[[f64; W]; NX]; NX]) -> Vec<Self> {
+        let mut p = [[0.0; NX]; NX];
+        for (i, row) in p.iter_mut().enumerate() {
+            row[i] = 1.0;
+        }
+        let mut l = [[[0.0; W]; NX]; NX];
+        let mut out = Vec::with_capacity(MAX_TERMS);
+        out.push(Self::new(p, l));
+        for _ in 1..MAX_TERMS {
+            let mut np = [[0.0; NX]; NX];
+            let mut nl = [[[0.0; W]; NX]; NX];
+            for i in 0..NX {
+                for j in 0..NX {
+                    for k in 0..NX {
+                        np[i][j] += a[i][k] * p[k][j];
+                        add_scaled(&mut nl[i][j], p[k][j], &da[i][k]);
+                        add_scaled(&mut nl[i][j], a[i][k], &l[k][j]);
+                    }
+                }
+            }
+            (p, l) = (np, nl);
+            out.push(Self::new(p, l));
+        }
+        out
+    }
+
+    /// `Ã^m v`: `P v` on every lane plus the coupling `L_d v_0`.
+    #[inline(always)]
+    fn apply(&self, v: &State<NX, W>) -> State<NX, W> {
+        let mut out = [[0.0; W]; NX];
+        for (i, o) in out.iter_mut().enumerate() {
+            let mut acc = [0.0; W];
+            for j in 0..NX {
+                add_scaled(&mut acc, self.p[i][j], &v[j]);
+                if self.l_nz[i][j] {
+                    add_scaled(&mut acc, v[j][0], &self.l[i][j]);
+                }
+            }
+            *o = acc;
+        }
+        out
+    }
+}
+
 /// The propagation of one simulation, for `NX` states and lanes of width `W`.
 struct Propagator<'a, const NX: usize, const W: usize> {
     form: &'a AffineForm,
@@ -272,6 +339,8 @@ struct Propagator<'a, const NX: usize, const W: usize> {
     z: State<NX, W>,
     /// The Taylor coefficients of the current block (allocated once).
     u: Vec<State<NX, W>>,
+    /// `Ã^m` for `m < MAX_TERMS`.
+    powers: Vec<Power<NX, W>>,
     /// Whether an output reads component `i` (`C[., i] != 0`).
     observed: [bool; NX],
     /// [`series_limits`].
@@ -306,6 +375,7 @@ impl<'a, const NX: usize, const W: usize> Propagator<'a, NX, W> {
             da_nz,
             z,
             u: vec![[[0.0; W]; NX]; MAX_TERMS],
+            powers: Power::table(&a, &da),
             observed: core::array::from_fn(|i| (0..form.ny).any(|c| form.c[c * NX + i] != 0.0)),
             limits: series_limits(),
             products: 0,
@@ -333,20 +403,16 @@ impl<'a, const NX: usize, const W: usize> Propagator<'a, NX, W> {
     }
 
     /// Advances the state by `taus.last()` seconds (`rho * taus.last() <= 1`) with the
-    /// constant term `g`, calling `sample(i, state)` with the state at each of the increasing
-    /// times `taus[i]` from now (complete at the last; before it, the sensitivities of
-    /// components no output reads are stale).
+    /// constant term `g`, writing into `states[i]` the state at each of the increasing times
+    /// `taus[i]` from now (complete at the last; before it, the sensitivities of components no
+    /// output reads are stale). A buffer, not a callback: a closure is compiled outside the
+    /// kernel's instruction set unless inlined, and the compiler does not inline it.
     ///
     /// The Taylor coefficients `u_m = Ã^(m-1) w` are computed once, a chain of `M` products;
     /// the state at each time is then a polynomial in `tau` over them, independent work per
     /// sample: a block of samples costs one chain, not one per sample.
     #[inline(always)]
-    fn advance(
-        &mut self,
-        g: &State<NX, W>,
-        taus: &[f64],
-        mut sample: impl FnMut(usize, &State<NX, W>),
-    ) {
+    fn advance(&mut self, g: &State<NX, W>, taus: &[f64], states: &mut [State<NX, W>; MAX_BLOCK]) {
         let h = taus.last().copied().unwrap_or(0.0);
         let rho = self.form.rho;
         let terms = series_terms(&self.limits, rho * h);
@@ -354,11 +420,12 @@ impl<'a, const NX: usize, const W: usize> Propagator<'a, NX, W> {
             terms <= MAX_TERMS,
             "rho h <= 1 needs at most {MAX_TERMS} terms"
         );
-        let zero = [[0.0; W]; NX];
         let mut u = std::mem::take(&mut self.u);
+        // u_(m+1) = Ã^m u_1 from the table of powers: independent products the processor
+        // overlaps, not a chain of dependent ones.
         u[0] = self.product(&self.z, g, 1.0);
         for m in 1..terms {
-            u[m] = self.product(&u[m - 1], &zero, 1.0);
+            u[m] = self.powers[m].apply(&u[0]);
         }
         self.products += terms as u64;
         // z + tau (u_1 + tau/2 (u_2 + ... + tau/M u_M)) per sample, with the terms its own
@@ -396,7 +463,7 @@ impl<'a, const NX: usize, const W: usize> Propagator<'a, NX, W> {
                     state[r][0] += tau * acc[r][0];
                 }
             }
-            sample(s, &state);
+            states[s] = state;
             if last {
                 self.z = state;
             }
@@ -538,36 +605,28 @@ fn run<const NX: usize, const W: usize>(args: Run<'_>) -> Result<()> {
         max_steps,
         sim,
     } = args;
-    let (ny, nd, n) = (form.ny, form.nd, t.len());
+    let n = t.len();
     let mut prop = Propagator::<NX, W>::new(form, x0, dirs);
-    // Sample k with the input of segment `seg`.
-    let mut write = |k: usize, seg: usize, z: &State<NX, W>| -> Result<()> {
-        for i in 0..NX {
-            sim.x[k * NX + i] = z[i][0];
-        }
-        if sim.x[k * NX..(k + 1) * NX].iter().any(|v| !v.is_finite()) {
-            return Err(not_finite(t[k]));
-        }
-        outputs(
-            form,
-            z,
-            table.inputs(seg),
-            &mut sim.y[k * ny..(k + 1) * ny],
-            &mut sim.dy[k * ny * nd..(k + 1) * ny * nd],
-        );
-        Ok(())
-    };
+    let mut states = [[[0.0; W]; NX]; MAX_BLOCK];
     let mut g = [[0.0; W]; NX];
     let mut g_seg = usize::MAX;
     let (mut now, mut k, mut blocks) = (t[0], 0usize, 0u64);
     let mut taus = Vec::new();
     // Blocks of constant input no longer than 1 / rho; the samples inside come out of the
     // block's series.
+    // Time only moves forward: the segment and the block's end are found by scanning on
+    // from where they were (a few steps), not by searching the whole table.
+    let mut seg = table.segment(now);
     while k < n {
-        let seg = table.segment(now);
+        while table.starts.get(seg + 1).is_some_and(|&s| s <= now) {
+            seg += 1;
+        }
         let brk = table.starts.get(seg + 1).copied().unwrap_or(f64::INFINITY);
         let reach = brk.min(now + 1.0 / form.rho);
-        let end = (k + t[k..].partition_point(|&tk| tk <= reach)).min(k + MAX_BLOCK);
+        let mut end = k;
+        while end < n.min(k + MAX_BLOCK) && t[end] <= reach {
+            end += 1;
+        }
         if g_seg != seg {
             g = prop.constant(table.inputs(seg));
             g_seg = seg;
@@ -578,17 +637,11 @@ fn run<const NX: usize, const W: usize>(args: Run<'_>) -> Result<()> {
         } else {
             taus.push(reach - now);
         }
-        let mut failed = None;
-        let first = k;
-        prop.advance(&g, &taus, |i, z| {
-            if end > first && failed.is_none() {
-                // A sample at the break has the next segment's input.
-                let s = if t[first + i] >= brk { seg + 1 } else { seg };
-                failed = write(first + i, s, z).err();
-            }
-        });
-        if let Some(e) = failed {
-            return Err(e);
+        prop.advance(&g, &taus, &mut states);
+        for (i, z) in states[..end - k].iter().enumerate() {
+            // A sample at the break has the next segment's input.
+            let s = if t[k + i] >= brk { seg + 1 } else { seg };
+            write_sample(form, sim, k + i, table.inputs(s), z)?;
         }
         (now, k) = if end > k {
             (t[end - 1], end)
@@ -604,6 +657,36 @@ fn run<const NX: usize, const W: usize>(args: Run<'_>) -> Result<()> {
         }
     }
     sim.rhs_evals = prop.products;
+    Ok(())
+}
+
+/// Sample `k` of `sim` (state, outputs and their sensitivities) from the state `z` with the
+/// input `u`; an error at a state that is not finite.
+#[inline(always)]
+fn write_sample<const NX: usize, const W: usize>(
+    form: &AffineForm,
+    sim: &mut Simulation,
+    k: usize,
+    u: &[f64],
+    z: &State<NX, W>,
+) -> Result<()> {
+    let (ny, nd) = (form.ny, form.nd);
+    let x = &mut sim.x[k * NX..(k + 1) * NX];
+    let mut finite = true;
+    for i in 0..NX {
+        x[i] = z[i][0];
+        finite &= z[i][0].is_finite();
+    }
+    if !finite {
+        return Err(not_finite(sim.t[k]));
+    }
+    outputs(
+        form,
+        z,
+        u,
+        &mut sim.y[k * ny..(k + 1) * ny],
+        &mut sim.dy[k * ny * nd..(k + 1) * ny * nd],
+    );
     Ok(())
 }
 

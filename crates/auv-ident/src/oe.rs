@@ -210,24 +210,13 @@ impl Evaluation {
             got: 0,
         })
     }
-
-    /// Column `j` of the sensitivity matrix.
-    fn col(&self, j: usize) -> &[f64] {
-        let m = self.r.len();
-        &self.j[j * m..(j + 1) * m]
-    }
 }
 
 struct Evaluation {
     /// Weighted residuals `sqrt(w) (y - yhat)`.
     r: Vec<f64>,
-    /// Weighted output sensitivities `sqrt(w) dyhat/dvartheta`, `m x n` column-major
-    /// (`m = r.len()`; empty for a cost-only evaluation).
-    j: Vec<f64>,
-    /// Unknowns `n` (columns of `j`).
+    /// Unknowns `n` (columns of the sensitivity matrix; 0 for a cost-only evaluation).
     n: usize,
-    /// Channel of each residual.
-    chan: Vec<usize>,
     cost: f64,
     /// The QR factorisation of `j` (with the sensitivities only).
     factors: Option<Factors>,
@@ -259,6 +248,11 @@ pub struct OeSolver<'a, M: OeModel + ?Sized> {
     done: Option<TerminationReason>,
     rhs_evals: u64,
     ny: usize,
+    /// Channel of each residual (the measured samples, the same at every evaluation).
+    chan: Vec<usize>,
+    /// `[J | r]`, column-major, rebuilt and factorised in place at every evaluation with
+    /// sensitivities (allocated once).
+    aug: Vec<f64>,
 }
 
 impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
@@ -364,6 +358,11 @@ impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
             });
         }
         let sigma = initial_sigma(&params.weights, &outputs, &exps, d.ny);
+        let chan = exps
+            .iter()
+            .flat_map(|e| e.y.iter().enumerate().filter(|(_, v)| v.is_finite()))
+            .map(|(at, _)| at % d.ny)
+            .collect();
         let mut s = Self {
             model,
             exps,
@@ -378,9 +377,7 @@ impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
             sigma,
             eval: Evaluation {
                 r: Vec::new(),
-                j: Vec::new(),
                 n: 0,
-                chan: Vec::new(),
                 cost: 0.0,
                 factors: None,
             },
@@ -391,6 +388,8 @@ impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
             done: None,
             rhs_evals: 0,
             ny: d.ny,
+            chan,
+            aug: Vec::new(),
         };
         s.eval = s.evaluate(&s.vars.clone())?;
         let names = s.unknown_names();
@@ -435,12 +434,7 @@ impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
         let n = vars.len();
         let ny = self.ny;
         let sw: Vec<f64> = self.sigma.iter().map(|s| 1.0 / s).collect();
-        let samples: usize = self.exps.iter().map(|e| e.t.len() * ny).sum();
-        let mut r = Vec::with_capacity(samples);
-        let mut chan = Vec::with_capacity(samples);
-        // Per residual: experiment, index of its first sensitivity in the simulation's `dy`,
-        // weight.
-        let mut rows: Vec<(usize, usize, f64)> = Vec::with_capacity(samples);
+        let m = self.chan.len();
         let mut sims = Vec::with_capacity(self.exps.len());
         for e in &self.exps {
             let mut x0 = e.x0_base.clone();
@@ -459,31 +453,41 @@ impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
             self.rhs_evals += s.rhs_evals;
             sims.push(s);
         }
+        // The weighted residuals, and with the sensitivities `[J | r]` column-major straight
+        // into the factorisation's buffer: the parameters, then each experiment's free
+        // initial states (zero in the other experiments' rows), then `r`.
+        let mut r = Vec::with_capacity(m);
+        let aug = &mut self.aug;
+        if jacobian {
+            aug.resize(m * (n + 1), 0.0);
+        }
         for (ei, e) in self.exps.iter().enumerate() {
             let s = &sims[ei];
-            for k in 0..e.t.len() {
-                for c in 0..ny {
-                    let ym = e.y[k * ny + c];
-                    if ym.is_finite() {
-                        r.push(sw[c] * (ym - s.y[k * ny + c]));
-                        chan.push(c);
-                        rows.push((ei, (k * ny + c) * s.nd, sw[c]));
+            let nd = s.nd;
+            let first = r.len();
+            for (at, &ym) in e.y.iter().enumerate() {
+                if ym.is_finite() {
+                    let c = at % ny;
+                    let row = r.len();
+                    r.push(sw[c] * (ym - s.y[at]));
+                    if jacobian {
+                        let dy = &s.dy[at * nd..(at + 1) * nd];
+                        for q in 0..nf {
+                            aug[q * m + row] = sw[c] * dy[q];
+                        }
+                        for q in 0..e.x0_free.len() {
+                            aug[(e.x0_col + q) * m + row] = sw[c] * dy[nf + q];
+                        }
                     }
                 }
             }
-        }
-        // Column-major: the parameters, then each experiment's free initial states (zero in
-        // the other experiments' rows).
-        let m = r.len();
-        let mut j = vec![0.0; if jacobian { m * n } else { 0 }];
-        for (row, &(ei, at, w)) in rows.iter().enumerate().filter(|_| jacobian) {
-            let e = &self.exps[ei];
-            let dy = &sims[ei].dy[at..at + nf + e.x0_free.len()];
-            for q in 0..nf {
-                j[q * m + row] = w * dy[q];
-            }
-            for q in 0..e.x0_free.len() {
-                j[(e.x0_col + q) * m + row] = w * dy[nf + q];
+            if jacobian {
+                // This experiment's rows of the other experiments' initial-state columns.
+                for q in nf..n {
+                    if q < e.x0_col || q >= e.x0_col + e.x0_free.len() {
+                        aug[q * m + first..q * m + r.len()].fill(0.0);
+                    }
+                }
             }
         }
         let cost: f64 = r.iter().map(|v| v * v).sum();
@@ -492,18 +496,16 @@ impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
                 iteration: self.iteration,
             });
         }
-        let mut ev = Evaluation {
+        let factors = jacobian.then(|| {
+            aug[n * m..].copy_from_slice(&r);
+            qr_parts(aug, m, n)
+        });
+        Ok(Evaluation {
             r,
-            j,
             n: if jacobian { n } else { 0 },
-            chan,
             cost,
-            factors: None,
-        };
-        if jacobian {
-            ev.factors = Some(qr_parts(&ev));
-        }
-        Ok(ev)
+            factors,
+        })
     }
 
     /// [`Self::evaluate_with`] with the sensitivities.
@@ -629,7 +631,7 @@ impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
         let n = self.vars.len() as f64;
         let mut ss = vec![0.0; self.ny];
         let mut cnt = vec![0usize; self.ny];
-        for (v, &c) in self.eval.r.iter().zip(&self.eval.chan) {
+        for (v, &c) in self.eval.r.iter().zip(&self.chan) {
             let raw = v * self.sigma[c];
             ss[c] += raw * raw;
             cnt[c] += 1;
@@ -851,17 +853,15 @@ fn initial_sigma(w: &Weights, outputs: &[String], exps: &[ExpData], ny: usize) -
     }
 }
 
-/// `Q^T r` (first `n` entries), column norms of `J`, and `R` of the QR factorisation of the
-/// weighted Jacobian.
 /// `R` of `J = Q R`, `Q^T r` and the column norms of `J`, from one Householder QR of the
-/// augmented `[J | r]`: its last column's first `n` entries are `Q^T r` (no `Q` is formed).
-fn qr_parts(ev: &Evaluation) -> Factors {
-    let (m, n) = (ev.r.len(), ev.n);
-    let mut aug = Vec::with_capacity(m * (n + 1));
-    aug.extend_from_slice(&ev.j);
-    aug.extend_from_slice(&ev.r);
-    let dcol = DVector::from_fn(n, |j, _| crate::linalg::dot(ev.col(j), ev.col(j)).sqrt());
-    let r = crate::linalg::householder_r(&mut aug, m, n + 1);
+/// augmented `[J | r]` (`aug`, `m x (n + 1)` column-major, overwritten): its last column's
+/// first `n` entries are `Q^T r` (no `Q` is formed).
+fn qr_parts(aug: &mut [f64], m: usize, n: usize) -> Factors {
+    let dcol = DVector::from_fn(n, |j, _| {
+        let col = &aug[j * m..(j + 1) * m];
+        crate::linalg::dot(col, col).sqrt()
+    });
+    let r = crate::linalg::householder_r(aug, m, n + 1);
     let rn = r.view((0, 0), (n, n)).into_owned();
     let qtr = DVector::from_fn(n, |i, _| r[(i, n)]);
     Factors { qtr, dcol, rn }
