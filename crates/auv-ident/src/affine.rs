@@ -328,6 +328,42 @@ impl<const NX: usize, const W: usize> Power<NX, W> {
     }
 }
 
+/// `z + tau (u_1 + tau/2 (u_2 + ... + tau/M u_M))` by Horner's rule over the coefficients
+/// `u` (`M = u.len()`); with `PARTIAL`, only the values of the components not `observed`
+/// (their sensitivities are left at `z`'s). Two instances rather than a test per lane: a
+/// branch inside the lane loop makes the compiler split the lanes.
+#[inline(always)]
+fn horner<const NX: usize, const W: usize, const PARTIAL: bool>(
+    z: &State<NX, W>,
+    u: &[State<NX, W>],
+    tau: f64,
+    observed: &[bool; NX],
+) -> State<NX, W> {
+    let ms = u.len();
+    let mut acc = u[ms - 1];
+    for m in (1..ms).rev() {
+        let f = tau * INV[m + 1];
+        for r in 0..NX {
+            if !PARTIAL || observed[r] {
+                let mut next = u[m - 1][r];
+                add_scaled(&mut next, f, &acc[r]);
+                acc[r] = next;
+            } else {
+                acc[r][0] = u[m - 1][r][0] + f * acc[r][0];
+            }
+        }
+    }
+    let mut state = *z;
+    for r in 0..NX {
+        if !PARTIAL || observed[r] {
+            add_scaled(&mut state[r], tau, &acc[r]);
+        } else {
+            state[r][0] += tau * acc[r][0];
+        }
+    }
+    state
+}
+
 /// The propagation of one simulation, for `NX` states and lanes of width `W`.
 struct Propagator<'a, const NX: usize, const W: usize> {
     form: &'a AffineForm,
@@ -343,6 +379,8 @@ struct Propagator<'a, const NX: usize, const W: usize> {
     powers: Vec<Power<NX, W>>,
     /// Whether an output reads component `i` (`C[., i] != 0`).
     observed: [bool; NX],
+    /// ... every component.
+    all_observed: bool,
     /// [`series_limits`].
     limits: [f64; MAX_TERMS + 1],
     /// Products with `Ã` so far.
@@ -361,6 +399,8 @@ impl<'a, const NX: usize, const W: usize> Propagator<'a, NX, W> {
                 z[i][1 + k] = 1.0;
             }
         }
+        let observed: [bool; NX] =
+            core::array::from_fn(|i| (0..form.ny).any(|c| form.c[c * NX + i] != 0.0));
         let a = core::array::from_fn(|i| core::array::from_fn(|j| form.a[i * NX + j]));
         let da = core::array::from_fn(|i| {
             core::array::from_fn(|j| core::array::from_fn(|l| form.da[(i * NX + j) * W + l]))
@@ -376,7 +416,8 @@ impl<'a, const NX: usize, const W: usize> Propagator<'a, NX, W> {
             z,
             u: vec![[[0.0; W]; NX]; MAX_TERMS],
             powers: Power::table(&a, &da),
-            observed: core::array::from_fn(|i| (0..form.ny).any(|c| form.c[c * NX + i] != 0.0)),
+            observed,
+            all_observed: observed.iter().all(|&o| o),
             limits: series_limits(),
             products: 0,
         }
@@ -441,31 +482,13 @@ impl<'a, const NX: usize, const W: usize> Propagator<'a, NX, W> {
             } else {
                 series_terms(&self.limits, rho * tau)
             };
-            let full = |r: usize| last || self.observed[r];
-            let mut acc = u[ms - 1];
-            for m in (1..ms).rev() {
-                let f = tau * INV[m + 1];
-                for r in 0..NX {
-                    if full(r) {
-                        let mut next = u[m - 1][r];
-                        add_scaled(&mut next, f, &acc[r]);
-                        acc[r] = next;
-                    } else {
-                        acc[r][0] = u[m - 1][r][0] + f * acc[r][0];
-                    }
-                }
-            }
-            let mut state = self.z;
-            for r in 0..NX {
-                if full(r) {
-                    add_scaled(&mut state[r], tau, &acc[r]);
-                } else {
-                    state[r][0] += tau * acc[r][0];
-                }
-            }
-            states[s] = state;
+            states[s] = if last || self.all_observed {
+                horner::<NX, W, false>(&self.z, &u[..ms], tau, &self.observed)
+            } else {
+                horner::<NX, W, true>(&self.z, &u[..ms], tau, &self.observed)
+            };
             if last {
-                self.z = state;
+                self.z = states[s];
             }
         }
         self.u = u;

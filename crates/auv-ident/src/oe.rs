@@ -457,17 +457,21 @@ impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
         // into the factorisation's buffer: the parameters, then each experiment's free
         // initial states (zero in the other experiments' rows), then `r`.
         let mut r = Vec::with_capacity(m);
-        let aug = &mut self.aug;
         if jacobian {
-            aug.resize(m * (n + 1), 0.0);
+            self.aug.resize(m * (n + 1), 0.0);
         }
+        let aug: &mut [f64] = &mut self.aug;
         for (ei, e) in self.exps.iter().enumerate() {
             let s = &sims[ei];
             let nd = s.nd;
             let first = r.len();
-            for (at, &ym) in e.y.iter().enumerate() {
-                if ym.is_finite() {
-                    let c = at % ny;
+            let nx0 = e.x0_free.len();
+            for (k, ym_k) in e.y.chunks_exact(ny).enumerate() {
+                for (c, &ym) in ym_k.iter().enumerate() {
+                    if !ym.is_finite() {
+                        continue;
+                    }
+                    let at = k * ny + c;
                     let row = r.len();
                     r.push(sw[c] * (ym - s.y[at]));
                     if jacobian {
@@ -475,7 +479,7 @@ impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
                         for q in 0..nf {
                             aug[q * m + row] = sw[c] * dy[q];
                         }
-                        for q in 0..e.x0_free.len() {
+                        for q in 0..nx0 {
                             aug[(e.x0_col + q) * m + row] = sw[c] * dy[nf + q];
                         }
                     }
@@ -484,7 +488,7 @@ impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
             if jacobian {
                 // This experiment's rows of the other experiments' initial-state columns.
                 for q in nf..n {
-                    if q < e.x0_col || q >= e.x0_col + e.x0_free.len() {
+                    if q < e.x0_col || q >= e.x0_col + nx0 {
                         aug[q * m + first..q * m + r.len()].fill(0.0);
                     }
                 }
