@@ -204,14 +204,15 @@ fn main() {
         })
     });
     c.final_summary();
-    // Timed runs for the comparison (median of 21).
+    // Timed runs for the comparison (median of 101: a fit takes under a millisecond, and a
+    // shared machine's interruptions are then a large share of a few runs).
     let mut times = Vec::new();
     let mut rep = None;
-    for _ in 0..21 {
+    for _ in 0..101 {
         let t0 = Instant::now();
         rep = Some(fit(&model, &exp, &s));
         times.push(t0.elapsed().as_secs_f64());
     }
     times.sort_by(f64::total_cmp);
-    scipy_comparison(&exp, &s, rep.as_ref().unwrap(), times[10]);
+    scipy_comparison(&exp, &s, rep.as_ref().unwrap(), times[50]);
 }

@@ -17,10 +17,11 @@
 //! ```
 //!
 //! The samples are taken in blocks of constant input no longer than `H = 1 / rho`
-//! (`rho = ||A||_inf`, 1/s; at most 8 samples): the coefficients `u_m` are computed
-//! once per block (a chain of `M` products with `Ã`), and every sample inside is the
-//! polynomial in its `tau` by Horner's rule, the samples of a block evaluated together. The
-//! series is cut at the smallest `M` with `(rho H)^M / M! <= 1e-13`: the first omitted term
+//! (`rho = ||A||_inf`, 1/s; at most 8 samples): the coefficients `u_m = Ã^(m-1) u_1` are
+//! computed once per block, from a table of the powers `Ã^m` made once per simulation (so the
+//! products are independent, not a chain), and every sample inside is the polynomial in its
+//! `tau` by Horner's rule. Each sample takes the smallest `M` with
+//! `(rho tau)^M / M! <= 1e-13` (the block's end `(rho H)^M / M!`): the first omitted term
 //! relative to the increment, for the state and (one order slower, because of the coupling
 //! blocks `A_d`) for the sensitivities; `rho H <= 1` keeps every term below the first (no
 //! cancellation) and `M <= 16`. An input change between samples ends a block there. The
@@ -29,8 +30,9 @@
 //! same `M` serves with and without sensitivities, so both give the same states.
 //!
 //! The state and its sensitivities are stored per state component, `[x_i, S_1i, ...,
-//! S_nd,i]` padded to a lane width, so one product with `Ã` is at most `2 nx^2` fixed-size
-//! multiply-adds over all directions at once (the zero entries of `A` and `A_d` skipped); the
+//! S_nd,i]` padded to a lane width, so one product with `Ã` (or a power of it) is at most
+//! `2 nx^2` fixed-size multiply-adds over all directions at once (the zero entries of `A` and
+//! of the coupling blocks skipped); the
 //! kernel is compiled for each state count up to [`MAX_STATES`] and each lane width, and for
 //! the best instruction set of the CPU (runtime dispatch; no fused multiply-add, so every CPU
 //! computes the same bits). Larger models, or more than 15 directions, go to the integrator.
@@ -423,19 +425,19 @@ impl<'a, const NX: usize, const W: usize> Propagator<'a, NX, W> {
         }
     }
 
-    /// `base + f Ã v`.
+    /// `base + Ã v`.
     #[inline(always)]
-    fn product(&self, v: &State<NX, W>, base: &State<NX, W>, f: f64) -> State<NX, W> {
+    fn product(&self, v: &State<NX, W>, base: &State<NX, W>) -> State<NX, W> {
         let mut out = *base;
         for (i, o) in out.iter_mut().enumerate() {
             // Row i accumulated in a local, written once.
             let mut acc = *o;
             for j in 0..NX {
                 if self.a[i][j] != 0.0 {
-                    add_scaled(&mut acc, f * self.a[i][j], &v[j]);
+                    add_scaled(&mut acc, self.a[i][j], &v[j]);
                 }
                 if self.da_nz[i][j] {
-                    add_scaled(&mut acc, f * v[j][0], &self.da[i][j]);
+                    add_scaled(&mut acc, v[j][0], &self.da[i][j]);
                 }
             }
             *o = acc;
@@ -449,9 +451,10 @@ impl<'a, const NX: usize, const W: usize> Propagator<'a, NX, W> {
     /// output reads are stale). A buffer, not a callback: a closure is compiled outside the
     /// kernel's instruction set unless inlined, and the compiler does not inline it.
     ///
-    /// The Taylor coefficients `u_m = Ã^(m-1) w` are computed once, a chain of `M` products;
-    /// the state at each time is then a polynomial in `tau` over them, independent work per
-    /// sample: a block of samples costs one chain, not one per sample.
+    /// The Taylor coefficients `u_m = Ã^(m-1) u_1` are computed once, `M` products with the
+    /// table of powers; the state at each time is then a polynomial in `tau` over them,
+    /// independent work per sample: a block of samples costs one set of products, not one per
+    /// sample.
     #[inline(always)]
     fn advance(&mut self, g: &State<NX, W>, taus: &[f64], states: &mut [State<NX, W>; MAX_BLOCK]) {
         let h = taus.last().copied().unwrap_or(0.0);
@@ -464,7 +467,7 @@ impl<'a, const NX: usize, const W: usize> Propagator<'a, NX, W> {
         let mut u = std::mem::take(&mut self.u);
         // u_(m+1) = Ã^m u_1 from the table of powers: independent products the processor
         // overlaps, not a chain of dependent ones.
-        u[0] = self.product(&self.z, g, 1.0);
+        u[0] = self.product(&self.z, g);
         for m in 1..terms {
             u[m] = self.powers[m].apply(&u[0]);
         }
