@@ -389,3 +389,54 @@ fn sensitivities_do_not_change_the_simulated_outputs() {
     // Same steps: the augmented system's evaluations equal the plain one's.
     assert_eq!(plain.rhs_evals, sens.rhs_evals);
 }
+
+/// The fit stops before simulating a step that the Gauss-Newton model predicts cannot lower
+/// the cost by the tolerance (`|Q^T r|^2 < cost_tolerance * cost`). Checked against what such
+/// a step does: restarted from the final parameters with no cost tolerance and one iteration
+/// allowed, the fit takes that step, and it lowers the cost by less than the tolerance. The
+/// iteration table's last recorded decrease is itself above the tolerance (the stop came from
+/// the prediction, one simulation earlier than a test on the decrease made).
+#[test]
+fn the_fit_stops_when_the_predicted_decrease_is_below_the_tolerance() {
+    let truth = reference_steering();
+    let exp = steering_experiment(&truth, 300, 0.1, [0.01, 0.005, -1.0], 5).unwrap();
+    let model = steering_model(std::slice::from_ref(&exp));
+    let tol = 1e-10;
+    let params = OeParams {
+        weights: Weights::Uniform,
+        estimate_initial_state: false,
+        cost_tolerance: tol,
+        ..OeParams::default()
+    };
+    let rep = oe::fit(
+        &model,
+        std::slice::from_ref(&exp),
+        &perturbed(&truth, 1.1),
+        params.clone(),
+    )
+    .unwrap();
+    assert_eq!(rep.termination, TerminationReason::CostConverged);
+    let it = &rep.iterations;
+    let last = it.len() - 1;
+    let made = (it[last - 1].cost - it[last].cost) / it[last - 1].cost;
+    assert!(made >= tol, "last decrease {made:e} below {tol:e}");
+    let more = oe::fit(
+        &model,
+        std::slice::from_ref(&exp),
+        &rep.params,
+        OeParams {
+            cost_tolerance: 0.0,
+            gradient_tolerance: 0.0,
+            step_tolerance: 0.0,
+            max_iterations: 1,
+            ..params
+        },
+    )
+    .unwrap();
+    assert_eq!(more.iterations.len(), 2, "one step taken");
+    let gain = (rep.cost - more.cost) / rep.cost;
+    assert!(
+        (0.0..tol).contains(&gain),
+        "the step the prediction skipped lowers the cost by {gain:e}"
+    );
+}
