@@ -715,7 +715,8 @@ criterion_group! {
 /// `AUV_BENCH_KERNEL=<remus|plain>_<library|hand|hand_general> AUV_BENCH_STEPS=N` runs N RK4
 /// steps of that kernel and exits. Under `valgrind --tool=cachegrind`, the difference of the
 /// instruction totals of two step counts divided by their difference is the instructions per
-/// step, deterministic for a given binary.
+/// step, deterministic for a given binary. `<remus|plain>_rhs_<library|hand>` runs N
+/// right-hand-side evaluations instead (the loops of the `rhs/*` benchmarks).
 fn count_mode(kernel: &str, steps: u64) {
     let veh = remus();
     let hand = HandRemus::new(&veh);
@@ -772,6 +773,42 @@ fn count_mode(kernel: &str, steps: u64) {
                 hand_rk4(&f, &mut x, DT);
             }
             black_box(x);
+        }
+        "remus_rhs_library" => {
+            let (mut x, mut d, mut acc) = (xs, xs, 0.0);
+            for _ in 0..steps {
+                veh.rhs(0.0, black_box(&x), &us, &mut d);
+                acc += black_box(&d)[6];
+                x[5] += 1e-9;
+            }
+            black_box(acc);
+        }
+        "remus_rhs_hand" => {
+            let (mut x, mut acc) = (x0, 0.0);
+            for _ in 0..steps {
+                let o = hand.rhs(black_box(&x), &cmd);
+                acc += black_box(&o)[6];
+                x[5] += 1e-9;
+            }
+            black_box(acc);
+        }
+        "plain_rhs_library" => {
+            let (mut x, mut d, mut acc) = (ps, ps, 0.0);
+            for _ in 0..steps {
+                m.rhs(0.0, black_box(&x), &ts, &mut d);
+                acc += black_box(&d)[6];
+                x[5] += 1e-9;
+            }
+            black_box(acc);
+        }
+        "plain_rhs_hand" => {
+            let (mut x, mut acc) = (p0, 0.0);
+            for _ in 0..steps {
+                let o = hp.rhs(black_box(&x), &tau);
+                acc += black_box(&o)[6];
+                x[5] += 1e-9;
+            }
+            black_box(acc);
         }
         other => panic!("unknown kernel {other}"),
     }

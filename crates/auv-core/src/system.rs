@@ -67,7 +67,9 @@ macro_rules! impl_system_for_dynamics {
         impl $crate::system::System for $ty {
             type State = nalgebra::SVector<f64, { $nx }>;
             type Input = nalgebra::SVector<f64, { $nu }>;
-            #[inline]
+            // A thin wrapper: always inlined, so where `f` is inlined too (the integrators' RK4
+            // path) the derivative is formed in place of the stage buffer.
+            #[inline(always)]
             fn rhs(&self, _t: f64, x: &Self::State, u: &Self::Input, dxdt: &mut Self::State) {
                 *dxdt = <Self as $crate::system::Dynamics<{ $nx }, { $nu }>>::f(self, x, u);
             }

@@ -573,7 +573,9 @@ pub(crate) fn fixed<T, const N: usize>(s: &[T]) -> &[T; N] {
 }
 
 impl Dynamics<20, 8> for Vehicle {
-    #[inline]
+    // Always inlined: the RK4 path then forms each stage's derivative in place, as a
+    // hand-written RK4 does (four copies in an RK4 step; see `benches/dynamics.rs`).
+    #[inline(always)]
     fn f<T: Real>(&self, x: &SVector<T, 20>, u: &SVector<T, 8>) -> SVector<T, 20> {
         let tr = EulerTrig::new(x[idx::PHI], x[idx::THETA], x[idx::PSI]);
         let r = tr.ned_from_body();

@@ -30,6 +30,29 @@ impl Method<7> for DormandPrince {
     const TABLEAU: Tableau<7> = DOPRI5;
 }
 
+/// True for a four-stage tableau whose nonzero stage coefficients are exactly the `a[i][i-1]` and whose
+/// first stage is not reused (the classical RK4): the engine then takes a path written out
+/// for it.
+const fn is_chain4<const S: usize>(t: &Tableau<S>) -> bool {
+    if S != 4 || t.fsal {
+        return false;
+    }
+    let mut i = 0;
+    while i < S {
+        let mut j = 0;
+        while j < S {
+            // Off the subdiagonal zero, on it nonzero (a zero there would make the general
+            // engine copy `x` where this path would add `0 k`, which differs for -0 and NaN).
+            if (j + 1 == i) == (t.a[i][j] == 0.0) {
+                return false;
+            }
+            j += 1;
+        }
+        i += 1;
+    }
+    true
+}
+
 /// An explicit Runge-Kutta integrator with `S` stages of method `M` over state type `X`.
 ///
 /// Holds its stage buffers, so stepping never allocates.
@@ -181,6 +204,53 @@ impl<X: OdeState, const S: usize, M: Method<S>> ExplicitRk<X, S, M> {
         }
     }
 
+    /// The stages of a four-stage chain tableau (classical RK4): each stage state is
+    /// `x + h a[i][i-1] k[i-1]`. The same operations in the same order as [`Self::stages`]
+    /// (bit for bit the same stages), written out stage by stage so that no tableau entry is
+    /// tested at run time and the stage loop need not be unrolled by the compiler.
+    #[inline(always)]
+    fn chain4_stages<Sys: System<State = X>>(
+        &mut self,
+        sys: &Sys,
+        t: f64,
+        x: &X,
+        u: &Sys::Input,
+        h: f64,
+    ) {
+        let tab = &M::TABLEAU;
+        sys.rhs(t, x, u, &mut self.k[0]);
+        self.chain_stage(sys, t, x, u, h, tab, 1);
+        self.chain_stage(sys, t, x, u, h, tab, 2);
+        self.chain_stage(sys, t, x, u, h, tab, 3);
+        self.stats.rhs_evals += 4;
+    }
+
+    /// Stage `i` of a chain tableau: `tmp = x + (h a[i][i-1]) k[i-1]`, `k[i] = f(t + c_i h, tmp)`.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn chain_stage<Sys: System<State = X>>(
+        &mut self,
+        sys: &Sys,
+        t: f64,
+        x: &X,
+        u: &Sys::Input,
+        h: f64,
+        tab: &Tableau<S>,
+        i: usize,
+    ) {
+        let ha = h * tab.a[i][i - 1];
+        {
+            let xs = x.as_slice();
+            let n = xs.len();
+            let ts = &mut self.tmp.as_mut_slice()[..n];
+            let ks = &self.k[i - 1].as_slice()[..n];
+            for m in 0..n {
+                ts[m] = xs[m] + ha * ks[m];
+            }
+        }
+        sys.rhs(t + tab.c[i] * h, &self.tmp, u, &mut self.k[i]);
+    }
+
     fn fixed_step<Sys: System<State = X>>(
         &mut self,
         sys: &Sys,
@@ -189,19 +259,24 @@ impl<X: OdeState, const S: usize, M: Method<S>> ExplicitRk<X, S, M> {
         u: &Sys::Input,
         h: f64,
     ) -> Result<(), Error> {
-        self.stages(sys, *t, x, u, h);
+        if const { is_chain4(&M::TABLEAU) } {
+            self.chain4_stages(sys, *t, x, u, h);
+        } else {
+            self.stages(sys, *t, x, u, h);
+        }
         // In place, in the order `combine` sums (bit for bit the same result): a fixed-step
         // method has no dense output, so the previous state need not be kept.
         // One pass over the state: each component gets its stage terms in stage order and
-        // is checked for finiteness on the way: `0 v` is 0 for a finite `v` and NaN
-        // otherwise, a float compare that vectorises (as does the non-short-circuit `&`).
+        // is checked for finiteness on the way: `v - v` is +0 (no bit set) for a finite `v`
+        // and NaN otherwise, so the OR of their bits is zero exactly when every component is
+        // finite (a subtraction and an OR per component, both vectorise).
         let finite = {
             let xs = x.as_mut_slice();
             let n = xs.len();
             let b = &M::TABLEAU.b;
             let hw: [f64; S] = core::array::from_fn(|j| h * b[j]);
             let ks: [&[f64]; S] = core::array::from_fn(|j| &self.k[j].as_slice()[..n]);
-            let mut finite = true;
+            let mut nonfinite_bits = 0u64;
             for m in 0..n {
                 let mut v = xs[m];
                 for j in 0..S {
@@ -210,9 +285,12 @@ impl<X: OdeState, const S: usize, M: Method<S>> ExplicitRk<X, S, M> {
                     }
                 }
                 xs[m] = v;
-                finite &= v * 0.0 == 0.0;
+                // Deliberately `v - v`: the finiteness test, not a zero.
+                #[allow(clippy::eq_op)]
+                let zero_if_finite = v - v;
+                nonfinite_bits |= zero_if_finite.to_bits();
             }
-            finite
+            nonfinite_bits == 0
         };
         if !finite {
             return Err(Error::NonFiniteState { t_secs: *t + h });
@@ -400,7 +478,9 @@ impl<X: OdeState, const S: usize, M: Method<S>> Integrator<X> for ExplicitRk<X, 
         u: &Sys::Input,
         t_stop: f64,
     ) -> Result<(), Error> {
-        if self.adaptive {
+        // (`adaptive` can only be set for a tableau with an error estimate: for the others the
+        // adaptive path is compiled out.)
+        if M::TABLEAU.adaptive && self.adaptive {
             self.adaptive_step(sys, t, x, u, t_stop)
         } else {
             let span = t_stop - *t;

@@ -263,3 +263,96 @@ fn dynamic_states_match_fixed_states() {
     let _: SVector<f64, 2> = x2;
     let _ = ConstantInput(());
 }
+
+/// Classical RK4 followed by a fifth stage of weight zero: not a four-stage chain, so the
+/// general stage loop runs it, with the same operations as RK4 for the propagated state.
+struct Classic4Padded;
+
+impl Method<5> for Classic4Padded {
+    const TABLEAU: Tableau<5> = Tableau {
+        name: "rk4+unused stage",
+        a: [
+            [0.0; 5],
+            [0.5, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.5, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 1.0, 0.0, 0.0],
+            [1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0, 0.0],
+        ],
+        b: [1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0, 0.0],
+        c: [0.0, 0.5, 0.5, 1.0, 1.0],
+        e: [0.0; 5],
+        order: 4,
+        fsal: false,
+        adaptive: false,
+        dense: None,
+    };
+}
+
+/// The written-out RK4 path gives bit for bit the state of the general stage loop with the
+/// same tableau, on a nonlinear model (the plain 6-DOF vehicle, turning, rolled and pitched),
+/// and counts four evaluations and one accepted step per step.
+#[test]
+fn rk4_path_matches_general_engine_bit_for_bit() {
+    use crate::plain::Plain6Dof;
+    assert!(is_chain4(&RK4));
+    assert!(!is_chain4(&DOPRI5));
+    assert!(!is_chain4(&Classic4Padded::TABLEAU));
+    let m = Plain6Dof::matsya2();
+    let x0 = SVector::<f64, 12>::from_column_slice(&[
+        0.0, 0.0, 1.0, 0.1, -0.05, 0.3, 0.4, 0.05, -0.02, 0.02, 0.01, 0.05,
+    ]);
+    let tau = SVector::<f64, 6>::from_column_slice(&[10.0, 2.0, -1.0, 0.1, 0.2, 0.3]);
+    let mut fast = Rk4::rk4(0.02, &x0);
+    let mut general = ExplicitRk::<_, 5, Classic4Padded>::fixed(0.02, &x0);
+    let (mut t1, mut x1, mut t2, mut x2) = (0.0, x0, 0.0, x0);
+    for _ in 0..500 {
+        fast.step(&m, &mut t1, &mut x1, &tau, f64::INFINITY)
+            .unwrap();
+        general
+            .step(&m, &mut t2, &mut x2, &tau, f64::INFINITY)
+            .unwrap();
+        assert_eq!(t1.to_bits(), t2.to_bits());
+        for (a, b) in x1.iter().zip(x2.iter()) {
+            assert_eq!(a.to_bits(), b.to_bits(), "{x1:?} vs {x2:?}");
+        }
+    }
+    assert!((x1 - x0).norm() > 1.0, "the state moved");
+    let st = fast.stats();
+    assert_eq!((st.rhs_evals, st.steps_accepted), (2000, 500), "{st:?}");
+    // A last step shortened to land on t_stop takes the same path.
+    let stop = t1 + 0.013;
+    fast.step(&m, &mut t1, &mut x1, &tau, stop).unwrap();
+    general.step(&m, &mut t2, &mut x2, &tau, stop).unwrap();
+    assert_eq!(t1, stop);
+    assert_eq!(t1.to_bits(), t2.to_bits());
+    assert_eq!(x1.as_slice(), x2.as_slice());
+}
+
+/// The same on heap-backed states (identification): the RK4 path does not depend on the
+/// state type.
+#[cfg(feature = "alloc")]
+#[test]
+fn rk4_path_matches_general_engine_on_dynamic_states() {
+    use nalgebra::DVector;
+    struct Pendulum;
+    impl System for Pendulum {
+        type State = DVector<f64>;
+        type Input = f64;
+        fn rhs(&self, _t: f64, x: &DVector<f64>, u: &f64, dx: &mut DVector<f64>) {
+            dx[0] = x[1];
+            dx[1] = -9.81 * libm::sin(x[0]) - 0.1 * x[1] + u;
+        }
+    }
+    let x0 = DVector::from_vec(alloc::vec![1.2, -0.3]);
+    let mut fast = Rk4::rk4(0.05, &x0);
+    let mut general = ExplicitRk::<_, 5, Classic4Padded>::fixed(0.05, &x0);
+    let (mut t1, mut x1, mut t2, mut x2) = (0.0, x0.clone(), 0.0, x0);
+    fast.solve_to(&Pendulum, &mut t1, &mut x1, &0.2, 3.0)
+        .unwrap();
+    general
+        .solve_to(&Pendulum, &mut t2, &mut x2, &0.2, 3.0)
+        .unwrap();
+    assert_eq!(t1, 3.0);
+    assert_eq!(t1.to_bits(), t2.to_bits());
+    assert_eq!(x1.as_slice(), x2.as_slice());
+}
