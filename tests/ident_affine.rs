@@ -387,3 +387,52 @@ fn declared_affinity_holds_for_every_named_model() {
         }
     }
 }
+
+/// Only `v` and `r` measured: the heading, which no measured output reads and which feeds
+/// neither rate, is left out of the exact simulator's propagation. The measured outputs and
+/// their sensitivities (initial-heading direction included, zero) are those of the full
+/// simulation to rounding (1e-13 relative: the same series on the rows kept); the heading
+/// state and output come out as NaN, as `simulate_measured` documents.
+#[test]
+fn unmeasured_heading_is_left_out_of_the_propagation() {
+    let truth = reference_steering();
+    let exp = steering_experiment(&truth, 600, 0.1, [0.01, 0.005, 0.005], 8).unwrap();
+    let model = NamedModel::by_name("steering", std::slice::from_ref(&exp), Some(1.5)).unwrap();
+    let p: Vec<f64> = truth.params().iter().map(|v| v * 1.2).collect();
+    let x0 = sim::initial_state(&model, &exp, &p);
+    let dirs = all_directions(p.len(), 3);
+    let table = InputTable::new(&model, &exp).unwrap();
+    let ctl = sim::default_step_control();
+    let full = sim::simulate_with_inputs(&model, exp.t(), &table, &p, &x0, &dirs, &ctl).unwrap();
+    let part = sim::simulate_measured(
+        &model,
+        exp.t(),
+        &table,
+        &p,
+        &x0,
+        &dirs,
+        &ctl,
+        &[true, true, false],
+    )
+    .unwrap();
+    for k in 0..exp.len() {
+        for c in 0..2 {
+            let (a, b) = (full.y[k * 3 + c], part.y[k * 3 + c]);
+            assert!(
+                (a - b).abs() <= 1e-13 * (1.0 + a.abs()),
+                "y[{k}][{c}]: {a} vs {b}"
+            );
+            for d in 0..dirs.len() {
+                let (a, b) = (full.sensitivity(k, c, d), part.sensitivity(k, c, d));
+                assert!(
+                    (a - b).abs() <= 1e-13 * (1.0 + a.abs()),
+                    "dy[{k}][{c}][{d}]: {a} vs {b}"
+                );
+            }
+            assert_eq!(part.x[k * 3 + c], full.x[k * 3 + c]);
+        }
+        assert!(part.y[k * 3 + 2].is_nan() && part.x[k * 3 + 2].is_nan());
+    }
+    // The work: two of three rows propagated, so fewer lanes, not fewer products.
+    assert_eq!(part.rhs_evals, full.rhs_evals);
+}

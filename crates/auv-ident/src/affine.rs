@@ -94,6 +94,12 @@ pub struct AffineForm {
     /// `(c, k)` nonzero in some lane.
     cde: Vec<f64>,
     cde_nz: Vec<(usize, usize)>,
+    /// The outputs wanted (all unless [`simulate`] is told otherwise); the others are NaN.
+    measured: Vec<bool>,
+    /// The model's index of each state of the form ([`AffineForm::restrict`]), and the
+    /// model's state count.
+    keep: Vec<usize>,
+    nx_model: usize,
 }
 
 /// The model's `f` and `h` at the origin, at each unit state and at each unit input.
@@ -220,7 +226,79 @@ impl AffineForm {
             c,
             cde,
             cde_nz,
+            measured: vec![true; ny],
+            keep: (0..nx).collect(),
+            nx_model: nx,
         })
+    }
+
+    /// The form of the states the `measured` outputs depend on: those an output reads
+    /// (through `C` or `dC/dd`) and, repeatedly, those such a state's derivative reads
+    /// (through `A` or `dA/dd`). The others (a heading integrated from a yaw rate when only
+    /// the rates are measured) change neither those outputs nor their sensitivities, and are
+    /// left out of the propagation.
+    fn restrict(mut self, measured: &[bool]) -> Self {
+        let (nx, ny, w, wc) = (self.nx, self.ny, self.width, self.nx + self.nu + 1);
+        let any = |v: &[f64]| v.iter().any(|&x| x != 0.0);
+        let mut need = vec![false; nx];
+        for c in (0..ny).filter(|&c| measured[c]) {
+            for j in 0..nx {
+                let e = c * wc + j;
+                need[j] |= self.c[c * nx + j] != 0.0 || any(&self.cde[e * w..(e + 1) * w]);
+            }
+        }
+        for _ in 0..nx {
+            for i in 0..nx {
+                for j in 0..nx {
+                    let e = i * nx + j;
+                    if need[i] && (self.a[e] != 0.0 || any(&self.da[e * w..(e + 1) * w])) {
+                        need[j] = true;
+                    }
+                }
+            }
+        }
+        self.measured = measured.to_vec();
+        let keep: Vec<usize> = (0..nx).filter(|&j| need[j]).collect();
+        if keep.len() == nx {
+            return self;
+        }
+        let (k, wb, wck) = (keep.len(), self.nu + 1, keep.len() + self.nu + 1);
+        let lanes = |src: &[f64], e: usize| src[e * w..(e + 1) * w].to_vec();
+        let mut a = Vec::with_capacity(k * k);
+        let mut da = Vec::with_capacity(k * k * w);
+        let mut bc = Vec::with_capacity(k * wb * w);
+        for &i in &keep {
+            for &j in &keep {
+                a.push(self.a[i * nx + j]);
+                da.extend(lanes(&self.da, i * nx + j));
+            }
+            for q in 0..wb {
+                bc.extend(lanes(&self.bc, i * wb + q));
+            }
+        }
+        let mut c = Vec::with_capacity(ny * k);
+        let mut cde = Vec::with_capacity(ny * wck * w);
+        for cc in 0..ny {
+            c.extend(keep.iter().map(|&j| self.c[cc * nx + j]));
+            for &j in &keep {
+                cde.extend(lanes(&self.cde, cc * wc + j));
+            }
+            for q in nx..wc {
+                cde.extend(lanes(&self.cde, cc * wc + q));
+            }
+        }
+        self.rho = a
+            .chunks_exact(k.max(1))
+            .map(|row| row.iter().map(|v| v.abs()).sum::<f64>())
+            .fold(0.0, f64::max);
+        self.cde_nz = (0..ny * wck)
+            .filter(|&e| any(&cde[e * w..(e + 1) * w]))
+            .map(|e| (e / wck, e % wck))
+            .collect();
+        (
+            self.nx, self.a, self.da, self.bc, self.c, self.cde, self.keep,
+        ) = (k, a, da, bc, c, cde, keep);
+        self
     }
 
     fn is_finite(&self) -> bool {
@@ -392,13 +470,15 @@ struct Propagator<'a, const NX: usize, const W: usize> {
 impl<'a, const NX: usize, const W: usize> Propagator<'a, NX, W> {
     #[inline(always)]
     fn new(form: &'a AffineForm, x0: &[f64], dirs: &[Direction]) -> Self {
+        // `x0` and the initial-state directions are in the model's state order; the form's
+        // states are the kept ones.
         let mut z = [[0.0; W]; NX];
-        for (i, &v) in x0.iter().enumerate() {
-            z[i][0] = v;
-        }
-        for (k, dir) in dirs.iter().enumerate() {
-            if let Direction::InitialState(i) = *dir {
-                z[i][1 + k] = 1.0;
+        for (i, &orig) in form.keep.iter().enumerate() {
+            z[i][0] = x0[orig];
+            for (k, dir) in dirs.iter().enumerate() {
+                if *dir == Direction::InitialState(orig) {
+                    z[i][1 + k] = 1.0;
+                }
             }
         }
         let observed: [bool; NX] =
@@ -525,6 +605,10 @@ fn outputs<const NX: usize, const W: usize>(
     let wc = NX + form.nu + 1;
     let cde = form.cde.as_chunks::<W>().0;
     for c in 0..form.ny {
+        if !form.measured[c] {
+            y[c] = f64::NAN;
+            continue;
+        }
         let mut acc = [0.0; W];
         for (i, &ci) in form.c[c * NX..(c + 1) * NX].iter().enumerate() {
             if ci != 0.0 {
@@ -564,12 +648,14 @@ pub(crate) fn simulate<M: OeModel + ?Sized>(
     p: &[f64],
     x0: &[f64],
     dirs: &[Direction],
+    measured: &[bool],
     max_steps: u64,
     sim: &mut Simulation,
 ) -> Result<bool> {
     let Some(form) = AffineForm::new(model, d, p, dirs) else {
         return Ok(false);
     };
+    let form = form.restrict(measured);
     if !form.is_finite() {
         return Err(not_finite(t[0]));
     }
@@ -696,11 +782,15 @@ fn write_sample<const NX: usize, const W: usize>(
     u: &[f64],
     z: &State<NX, W>,
 ) -> Result<()> {
-    let (ny, nd) = (form.ny, form.nd);
-    let x = &mut sim.x[k * NX..(k + 1) * NX];
+    let (ny, nd, nxm) = (form.ny, form.nd, form.nx_model);
+    let x = &mut sim.x[k * nxm..(k + 1) * nxm];
     let mut finite = true;
+    if NX < nxm {
+        // States left out of the propagation ([`AffineForm::restrict`]).
+        x.fill(f64::NAN);
+    }
     for i in 0..NX {
-        x[i] = z[i][0];
+        x[form.keep[i]] = z[i][0];
         finite &= z[i][0].is_finite();
     }
     if !finite {

@@ -188,6 +188,8 @@ struct ExpData {
     x0_free: Vec<usize>,
     x0_col: usize,
     dirs: Vec<Direction>,
+    /// The outputs with at least one measurement (the others need not be simulated).
+    measured: Vec<bool>,
 }
 
 /// The QR factorisation of an evaluation's sensitivity matrix `J = Q R`.
@@ -299,16 +301,17 @@ impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
         for exp in experiments {
             let table = InputTable::new(model, exp)?;
             let mut y = vec![f64::NAN; exp.len() * d.ny];
-            let mut any = false;
             for (c, o) in outputs.iter().enumerate() {
                 if let Some(ch) = exp.channel(o) {
-                    any = true;
                     for k in 0..exp.len() {
                         y[k * d.ny + c] = ch[k];
                     }
                 }
             }
-            if !any {
+            let measured: Vec<bool> = (0..d.ny)
+                .map(|c| y.iter().skip(c).step_by(d.ny).any(|v| v.is_finite()))
+                .collect();
+            if !measured.iter().any(|&m| m) {
                 return Err(Error::MissingColumn {
                     model: name.clone(),
                     column: outputs.join(" or "),
@@ -333,6 +336,7 @@ impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
                 x0_col: col,
                 x0_free: x0_free.clone(),
                 dirs,
+                measured,
             });
             col += x0_free.len();
         }
@@ -441,7 +445,7 @@ impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
             for (q, &i) in e.x0_free.iter().enumerate() {
                 x0[i] = vars[e.x0_col + q];
             }
-            let s = sim::simulate_with_inputs(
+            let s = sim::simulate_measured(
                 self.model,
                 &e.t,
                 &e.table,
@@ -449,6 +453,7 @@ impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
                 &x0,
                 if jacobian { &e.dirs } else { &[] },
                 &self.params.step_control,
+                &e.measured,
             )?;
             self.rhs_evals += s.rhs_evals;
             sims.push(s);

@@ -236,7 +236,28 @@ pub fn simulate_with_inputs<M: OeModel + ?Sized>(
     dirs: &[Direction],
     control: &StepControl,
 ) -> Result<Simulation> {
+    let all = vec![true; dims(model).ny];
+    simulate_measured(model, t, table, p, x0, dirs, control, &all)
+}
+
+/// [`simulate_with_inputs`] when only the outputs with `measured[c]` are wanted (output
+/// error's residuals: a channel an experiment did not log has none). The others may be left
+/// out: the exact simulator of affine models gives them as NaN with zero sensitivities, and
+/// leaves out of its propagation the states no wanted output depends on (NaN in `x`); the
+/// integrator computes everything.
+#[allow(clippy::too_many_arguments)]
+pub fn simulate_measured<M: OeModel + ?Sized>(
+    model: &M,
+    t: &[f64],
+    table: &InputTable,
+    p: &[f64],
+    x0: &[f64],
+    dirs: &[Direction],
+    control: &StepControl,
+    measured: &[bool],
+) -> Result<Simulation> {
     let d = dims(model);
+    check_len("measured outputs", d.ny, measured.len())?;
     check_len("parameters", d.np, p.len())?;
     check_len("initial state", d.nx, x0.len())?;
     check_len("inputs", d.nu, table.nu)?;
@@ -272,7 +293,9 @@ pub fn simulate_with_inputs<M: OeModel + ?Sized>(
     }
     let max_steps = control.max_steps;
     if model.is_affine()
-        && crate::affine::simulate(model, &d, t, table, p, x0, dirs, max_steps, &mut sim)?
+        && crate::affine::simulate(
+            model, &d, t, table, p, x0, dirs, measured, max_steps, &mut sim,
+        )?
     {
         return Ok(sim);
     }
