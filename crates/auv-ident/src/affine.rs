@@ -51,7 +51,7 @@ const WIDTHS: [usize; 4] = [4, 8, 12, 16];
 /// Series terms at most: `rho H <= 1` needs 16 for `SERIES_TOL`.
 const MAX_TERMS: usize = 17;
 
-/// Samples per block at most (their polynomials are evaluated together).
+/// Samples per block at most (the size of the buffer their states are written to).
 const MAX_BLOCK: usize = 8;
 
 /// `INV[m] = 1 / m` (`INV[0]` unused).

@@ -220,7 +220,7 @@ struct Evaluation {
     /// Unknowns `n` (columns of the sensitivity matrix; 0 for a cost-only evaluation).
     n: usize,
     cost: f64,
-    /// The QR factorisation of `j` (with the sensitivities only).
+    /// The QR factorisation of the sensitivity matrix (with the sensitivities only).
     factors: Option<Factors>,
 }
 
