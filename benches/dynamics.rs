@@ -569,7 +569,8 @@ fn bench_remus(c: &mut Criterion) {
     g.bench_function("rhs/library", |b| {
         b.iter(|| {
             let mut acc = 0.0;
-            let mut x = xs;
+            // The output local to the loop, as the hand kernel's return value is.
+            let (mut x, mut d) = (xs, xs);
             for _ in 0..STEPS {
                 veh.rhs(0.0, black_box(&x), &us, &mut d);
                 acc += black_box(&d)[6];
@@ -654,7 +655,8 @@ fn bench_plain(c: &mut Criterion) {
     g.bench_function("rhs/library", |b| {
         b.iter(|| {
             let mut acc = 0.0;
-            let mut x = xs;
+            // The output local to the loop, as the hand kernel's return value is.
+            let (mut x, mut d) = (xs, xs);
             for _ in 0..STEPS {
                 m.rhs(0.0, black_box(&x), &ts, &mut d);
                 acc += black_box(&d)[6];
