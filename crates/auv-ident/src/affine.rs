@@ -202,17 +202,11 @@ impl AffineForm {
         let a: Vec<f64> = (0..nx * nx)
             .map(|e| value.entry(false, e / nx, e % nx).re)
             .collect();
-        let rho = a
-            .chunks_exact(nx.max(1))
-            .map(|row| row.iter().map(|v| v.abs()).sum::<f64>())
-            .fold(0.0, f64::max);
+        let rho = inf_norm(&a, nx);
         let c = (0..ny * nx)
             .map(|e| value.entry(true, e / nx, e % nx).re)
             .collect();
-        let cde_nz = (0..ny * wc)
-            .filter(|&e| cde[e * width..(e + 1) * width].iter().any(|&v| v != 0.0))
-            .map(|e| (e / wc, e % wc))
-            .collect();
+        let cde_nz = nonzero_entries(&cde, ny, wc, width);
         Some(Self {
             nx,
             nu,
@@ -287,14 +281,8 @@ impl AffineForm {
                 cde.extend(lanes(&self.cde, cc * wc + q));
             }
         }
-        self.rho = a
-            .chunks_exact(k.max(1))
-            .map(|row| row.iter().map(|v| v.abs()).sum::<f64>())
-            .fold(0.0, f64::max);
-        self.cde_nz = (0..ny * wck)
-            .filter(|&e| any(&cde[e * w..(e + 1) * w]))
-            .map(|e| (e / wck, e % wck))
-            .collect();
+        self.rho = inf_norm(&a, k);
+        self.cde_nz = nonzero_entries(&cde, ny, wck, w);
         (
             self.nx, self.a, self.da, self.bc, self.c, self.cde, self.keep,
         ) = (k, a, da, bc, c, cde, keep);
@@ -306,6 +294,22 @@ impl AffineForm {
             .iter()
             .all(|v| v.iter().all(|x| x.is_finite()))
     }
+}
+
+/// `||A||_inf` of the row-major `n x n` matrix `a`.
+fn inf_norm(a: &[f64], n: usize) -> f64 {
+    a.chunks_exact(n.max(1))
+        .map(|row| row.iter().map(|v| v.abs()).sum::<f64>())
+        .fold(0.0, f64::max)
+}
+
+/// The entries `(row, col)` of the `rows x cols` matrix of `width`-lane entries `m` that are
+/// nonzero in some lane.
+fn nonzero_entries(m: &[f64], rows: usize, cols: usize, width: usize) -> Vec<(usize, usize)> {
+    (0..rows * cols)
+        .filter(|&e| m[e * width..(e + 1) * width].iter().any(|&v| v != 0.0))
+        .map(|e| (e / cols, e % cols))
+        .collect()
 }
 
 /// The state with its sensitivities: component `i` in lanes, `[x_i, S_1i, ..., S_nd,i]`.
