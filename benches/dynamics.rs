@@ -713,107 +713,268 @@ criterion_group! {
     config = config();
     targets = bench_remus, bench_plain
 }
-/// Instruction-count mode, for a comparison that does not depend on the machine's load:
-/// `AUV_BENCH_KERNEL=<remus|plain>_<library|hand|hand_general> AUV_BENCH_STEPS=N` runs N RK4
-/// steps of that kernel and exits. Under `valgrind --tool=cachegrind`, the difference of the
-/// instruction totals of two step counts divided by their difference is the instructions per
-/// step, deterministic for a given binary. `<remus|plain>_rhs_<library|hand>` runs N
-/// right-hand-side evaluations instead (the loops of the `rhs/*` benchmarks).
-fn count_mode(kernel: &str, steps: u64) {
-    let veh = remus();
-    let hand = HandRemus::new(&veh);
-    let general = HandGeneral::new(&veh);
-    let x0 = remus_state();
-    let mut cmd = [0.0; 8];
-    cmd[..3].copy_from_slice(&[25.4, -0.087, 0.0]);
-    let xs = SVector::<f64, 20>::from_column_slice(&x0);
-    let us = SVector::<f64, 8>::from_column_slice(&cmd);
-    let m = Plain6Dof::matsya2();
-    let hp = HandPlain::new(&m);
-    let p0 = [
-        0.0, 0.0, 1.0, 0.1, -0.05, 0.3, 0.4, 0.05, -0.02, 0.02, 0.01, 0.05,
-    ];
-    let tau = [10.0, 2.0, -1.0, 0.1, 0.2, 0.3];
-    let ps = SVector::<f64, 12>::from_column_slice(&p0);
-    let ts = SVector::<f64, 6>::from_column_slice(&tau);
-    match kernel {
-        "remus_library" => {
-            let mut rk = Rk4::rk4(DT, &xs);
-            let (mut x, mut t) = (xs, 0.0);
-            for _ in 0..steps {
-                rk.step(&veh, &mut t, &mut x, &us, f64::INFINITY).unwrap();
-            }
-            black_box(x);
+/// The kernels of the benchmarks above, each run for a given number of steps from the same
+/// start: RK4 steps `<remus|plain>_<library|hand>` (and `remus_hand_general`), right-hand-side
+/// evaluations `<remus|plain>_rhs_<library|hand>` (the loops of the `rhs/*` benchmarks). Every
+/// run starts from the same state, so every batch integrates the same trajectory.
+struct Kernels {
+    veh: Vehicle,
+    hand: HandRemus,
+    general: HandGeneral,
+    x0: [f64; 20],
+    cmd: [f64; 8],
+    xs: SVector<f64, 20>,
+    us: SVector<f64, 8>,
+    rk_remus: Rk4<SVector<f64, 20>>,
+    m: Plain6Dof,
+    hp: HandPlain,
+    p0: [f64; 12],
+    tau: [f64; 6],
+    ps: SVector<f64, 12>,
+    ts: SVector<f64, 6>,
+    rk_plain: Rk4<SVector<f64, 12>>,
+}
+
+impl Kernels {
+    fn new() -> Self {
+        let veh = remus();
+        let x0 = remus_state();
+        let mut cmd = [0.0; 8];
+        cmd[..3].copy_from_slice(&[25.4, -0.087, 0.0]);
+        let xs = SVector::<f64, 20>::from_column_slice(&x0);
+        let m = Plain6Dof::matsya2();
+        let p0 = [
+            0.0, 0.0, 1.0, 0.1, -0.05, 0.3, 0.4, 0.05, -0.02, 0.02, 0.01, 0.05,
+        ];
+        let ps = SVector::<f64, 12>::from_column_slice(&p0);
+        let tau = [10.0, 2.0, -1.0, 0.1, 0.2, 0.3];
+        Self {
+            hand: HandRemus::new(&veh),
+            general: HandGeneral::new(&veh),
+            us: SVector::<f64, 8>::from_column_slice(&cmd),
+            rk_remus: Rk4::rk4(DT, &xs),
+            hp: HandPlain::new(&m),
+            ts: SVector::<f64, 6>::from_column_slice(&tau),
+            rk_plain: Rk4::rk4(DT, &ps),
+            veh,
+            x0,
+            cmd,
+            xs,
+            m,
+            p0,
+            tau,
+            ps,
         }
-        "remus_hand" | "remus_hand_general" => {
-            let mut x = x0;
-            if kernel == "remus_hand" {
-                let f = |x: &[f64; 20]| hand.rhs(x, &cmd);
-                for _ in 0..steps {
-                    hand_rk4(&f, &mut x, DT);
-                }
-            } else {
-                let f = |x: &[f64; 20]| general.rhs(x, &cmd);
-                for _ in 0..steps {
-                    hand_rk4(&f, &mut x, DT);
-                }
-            }
-            black_box(x);
-        }
-        "plain_library" => {
-            let mut rk = Rk4::rk4(DT, &ps);
-            let (mut x, mut t) = (ps, 0.0);
-            for _ in 0..steps {
-                rk.step(&m, &mut t, &mut x, &ts, f64::INFINITY).unwrap();
-            }
-            black_box(x);
-        }
-        "plain_hand" => {
-            let f = |x: &[f64; 12]| hp.rhs(x, &tau);
-            let mut x = p0;
-            for _ in 0..steps {
-                hand_rk4(&f, &mut x, DT);
-            }
-            black_box(x);
-        }
-        "remus_rhs_library" => {
-            let (mut x, mut d, mut acc) = (xs, xs, 0.0);
-            for _ in 0..steps {
-                veh.rhs(0.0, black_box(&x), &us, &mut d);
-                acc += black_box(&d)[6];
-                x[5] += 1e-9;
-            }
-            black_box(acc);
-        }
-        "remus_rhs_hand" => {
-            let (mut x, mut acc) = (x0, 0.0);
-            for _ in 0..steps {
-                let o = hand.rhs(black_box(&x), &cmd);
-                acc += black_box(&o)[6];
-                x[5] += 1e-9;
-            }
-            black_box(acc);
-        }
-        "plain_rhs_library" => {
-            let (mut x, mut d, mut acc) = (ps, ps, 0.0);
-            for _ in 0..steps {
-                m.rhs(0.0, black_box(&x), &ts, &mut d);
-                acc += black_box(&d)[6];
-                x[5] += 1e-9;
-            }
-            black_box(acc);
-        }
-        "plain_rhs_hand" => {
-            let (mut x, mut acc) = (p0, 0.0);
-            for _ in 0..steps {
-                let o = hp.rhs(black_box(&x), &tau);
-                acc += black_box(&o)[6];
-                x[5] += 1e-9;
-            }
-            black_box(acc);
-        }
-        other => panic!("unknown kernel {other}"),
     }
+
+    /// Runs `steps` of `kernel`; the result goes through `black_box`. Each kernel is its own
+    /// function, not inlined here, so that its loop is compiled (and can be read in a profile)
+    /// on its own.
+    fn run(&mut self, kernel: &str, steps: u64) {
+        match kernel {
+            "remus_library" => black_box(remus_library(
+                &self.veh,
+                &mut self.rk_remus,
+                &self.xs,
+                &self.us,
+                steps,
+            )),
+            "remus_hand" => black_box(remus_hand(&self.hand, &self.x0, &self.cmd, steps)),
+            "remus_hand_general" => black_box(remus_hand_general(
+                &self.general,
+                &self.x0,
+                &self.cmd,
+                steps,
+            )),
+            "plain_library" => black_box(plain_library(
+                &self.m,
+                &mut self.rk_plain,
+                &self.ps,
+                &self.ts,
+                steps,
+            )),
+            "plain_hand" => black_box(plain_hand(&self.hp, &self.p0, &self.tau, steps)),
+            "remus_rhs_library" => {
+                black_box(remus_rhs_library(&self.veh, &self.xs, &self.us, steps))
+            }
+            "remus_rhs_hand" => black_box(remus_rhs_hand(&self.hand, &self.x0, &self.cmd, steps)),
+            "plain_rhs_library" => black_box(plain_rhs_library(&self.m, &self.ps, &self.ts, steps)),
+            "plain_rhs_hand" => black_box(plain_rhs_hand(&self.hp, &self.p0, &self.tau, steps)),
+            other => panic!("unknown kernel {other}"),
+        };
+    }
+}
+
+#[inline(never)]
+fn remus_library(
+    veh: &Vehicle,
+    rk: &mut Rk4<SVector<f64, 20>>,
+    xs: &SVector<f64, 20>,
+    us: &SVector<f64, 8>,
+    steps: u64,
+) -> f64 {
+    let (mut x, mut t) = (*xs, 0.0);
+    for _ in 0..steps {
+        rk.step(veh, &mut t, &mut x, us, f64::INFINITY).unwrap();
+    }
+    x.sum()
+}
+
+#[inline(never)]
+fn remus_hand(hand: &HandRemus, x0: &[f64; 20], cmd: &[f64; 8], steps: u64) -> f64 {
+    let f = |x: &[f64; 20]| hand.rhs(x, cmd);
+    let mut x = *x0;
+    for _ in 0..steps {
+        hand_rk4(&f, &mut x, DT);
+    }
+    x.iter().sum()
+}
+
+#[inline(never)]
+fn remus_hand_general(general: &HandGeneral, x0: &[f64; 20], cmd: &[f64; 8], steps: u64) -> f64 {
+    let f = |x: &[f64; 20]| general.rhs(x, cmd);
+    let mut x = *x0;
+    for _ in 0..steps {
+        hand_rk4(&f, &mut x, DT);
+    }
+    x.iter().sum()
+}
+
+#[inline(never)]
+fn plain_library(
+    m: &Plain6Dof,
+    rk: &mut Rk4<SVector<f64, 12>>,
+    ps: &SVector<f64, 12>,
+    ts: &SVector<f64, 6>,
+    steps: u64,
+) -> f64 {
+    let (mut x, mut t) = (*ps, 0.0);
+    for _ in 0..steps {
+        rk.step(m, &mut t, &mut x, ts, f64::INFINITY).unwrap();
+    }
+    x.sum()
+}
+
+#[inline(never)]
+fn plain_hand(hp: &HandPlain, p0: &[f64; 12], tau: &[f64; 6], steps: u64) -> f64 {
+    let f = |x: &[f64; 12]| hp.rhs(x, tau);
+    let mut x = *p0;
+    for _ in 0..steps {
+        hand_rk4(&f, &mut x, DT);
+    }
+    x.iter().sum()
+}
+
+#[inline(never)]
+fn remus_rhs_library(
+    veh: &Vehicle,
+    xs: &SVector<f64, 20>,
+    us: &SVector<f64, 8>,
+    steps: u64,
+) -> f64 {
+    let (mut x, mut d, mut acc) = (*xs, *xs, 0.0);
+    for _ in 0..steps {
+        veh.rhs(0.0, black_box(&x), us, &mut d);
+        acc += black_box(&d)[6];
+        x[5] += 1e-9;
+    }
+    acc
+}
+
+#[inline(never)]
+fn remus_rhs_hand(hand: &HandRemus, x0: &[f64; 20], cmd: &[f64; 8], steps: u64) -> f64 {
+    let (mut x, mut acc) = (*x0, 0.0);
+    for _ in 0..steps {
+        let o = hand.rhs(black_box(&x), cmd);
+        acc += black_box(&o)[6];
+        x[5] += 1e-9;
+    }
+    acc
+}
+
+#[inline(never)]
+fn plain_rhs_library(
+    m: &Plain6Dof,
+    ps: &SVector<f64, 12>,
+    ts: &SVector<f64, 6>,
+    steps: u64,
+) -> f64 {
+    let (mut x, mut d, mut acc) = (*ps, *ps, 0.0);
+    for _ in 0..steps {
+        m.rhs(0.0, black_box(&x), ts, &mut d);
+        acc += black_box(&d)[6];
+        x[5] += 1e-9;
+    }
+    acc
+}
+
+#[inline(never)]
+fn plain_rhs_hand(hp: &HandPlain, p0: &[f64; 12], tau: &[f64; 6], steps: u64) -> f64 {
+    let (mut x, mut acc) = (*p0, 0.0);
+    for _ in 0..steps {
+        let o = hp.rhs(black_box(&x), tau);
+        acc += black_box(&o)[6];
+        x[5] += 1e-9;
+    }
+    acc
+}
+
+/// Library against hand-written kernel, interleaved in one process so that the machine's drift
+/// (±10-20 % over minutes here) falls on both alike: `rounds` pairs of batches of `steps`,
+/// alternating which kernel goes first (ABBA), each pair giving the ratio of the library's time
+/// to the hand kernel's. Prints the median ratio with a distribution-free 95 % confidence
+/// interval for it (the order statistics at ranks n/2 ± 0.98 sqrt(n)).
+/// A ratio below 1 means the library is faster.
+fn paired(k: &mut Kernels, library: &str, hand: &str, steps: u64, rounds: usize) {
+    let time = |k: &mut Kernels, name: &str| {
+        let t = std::time::Instant::now();
+        k.run(name, steps);
+        t.elapsed().as_secs_f64()
+    };
+    // Warm-up: caches, branch predictors and the CPU's clock settle before the first pair.
+    for _ in 0..rounds.div_ceil(10) {
+        time(k, library);
+        time(k, hand);
+    }
+    let mut ratios: Vec<f64> = (0..rounds)
+        .map(|i| {
+            let (tl, th) = if i % 2 == 0 {
+                let tl = time(k, library);
+                (tl, time(k, hand))
+            } else {
+                let th = time(k, hand);
+                (time(k, library), th)
+            };
+            tl / th
+        })
+        .collect();
+    ratios.sort_by(f64::total_cmp);
+    let n = ratios.len();
+    let half = 0.98 * (n as f64).sqrt();
+    let lo = ((n as f64 / 2.0 - half).floor().max(0.0)) as usize;
+    let hi = ((n as f64 / 2.0 + half).ceil() as usize).min(n - 1);
+    println!(
+        "paired {library:>18} / {hand:<18} {steps:>6} steps x {rounds} rounds: \
+         time ratio {:.3} (95 % CI {:.3}-{:.3})",
+        ratios[n / 2],
+        ratios[lo],
+        ratios[hi]
+    );
+}
+
+/// `AUV_BENCH_KERNEL=<kernel> AUV_BENCH_STEPS=N` runs N steps of that kernel and exits
+/// (instruction-count mode: under `valgrind --tool=cachegrind`, the difference of the
+/// instruction totals of two step counts divided by their difference is the instructions per
+/// step, deterministic for a given binary). The steps run in batches of [`STEPS`] from the
+/// same start, as in the timed benchmarks: one long run would turn the vehicle through
+/// thousands of radians of heading (slower sines and cosines) and let the actuator lags decay
+/// into subnormal numbers.
+fn count_mode(kernel: &str, steps: u64) {
+    let mut k = Kernels::new();
+    for _ in 0..steps / STEPS {
+        k.run(kernel, STEPS);
+    }
+    k.run(kernel, steps % STEPS);
 }
 
 fn main() {
@@ -827,4 +988,20 @@ fn main() {
     }
     benches();
     Criterion::default().configure_from_args().final_summary();
+    // The comparison of record for "the library no slower than the hand-written kernel":
+    // interleaved, so drift cancels. Batches of about half a millisecond each.
+    let rounds = std::env::var("AUV_BENCH_PAIRED_ROUNDS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(401);
+    let mut k = Kernels::new();
+    for (library, hand, steps) in [
+        ("remus_library", "remus_hand", 1000),
+        ("remus_library", "remus_hand_general", 1000),
+        ("plain_library", "plain_hand", 3000),
+        ("remus_rhs_library", "remus_rhs_hand", 5000),
+        ("plain_rhs_library", "plain_rhs_hand", 15000),
+    ] {
+        paired(&mut k, library, hand, steps, rounds);
+    }
 }

@@ -98,8 +98,20 @@ impl Crossflow {
     /// The generalized force `[0 Y Z 0 M N]` for relative velocity `nu_r` and water density.
     #[inline(always)]
     pub fn force<T: Real>(&self, nu_r: &[T; 6], rho: f64) -> [T; 6] {
+        self.force_at(nu_r, rho, self.station_spacing_m())
+    }
+
+    /// The station spacing `L/N`, m.
+    pub fn station_spacing_m(&self) -> f64 {
+        self.length_m / self.strips.max(1) as f64
+    }
+
+    /// [`Crossflow::force`] with the station spacing `dx` from
+    /// [`Crossflow::station_spacing_m`] given (cached by [`Damping`]: a division fewer per
+    /// evaluation).
+    #[inline(always)]
+    pub fn force_at<T: Real>(&self, nu_r: &[T; 6], rho: f64, dx: f64) -> [T; 6] {
         let n = self.strips.max(1);
-        let dx = self.length_m / n as f64;
         let (v, w, q, r) = (nu_r[1], nu_r[2], nu_r[4], nu_r[5]);
         let x0 = -0.5 * self.length_m;
         // Two interleaved partial sums per integral (stations i even / odd) keep the
@@ -224,6 +236,8 @@ pub struct Damping {
     crossflow: Option<Crossflow>,
     hull_lift_drag: Option<HullLiftDrag>,
     hull_coef: (f64, f64),
+    // Cross-flow station spacing L/N, m (0 without cross-flow).
+    crossflow_dx: f64,
     // Diagonal fast path: D_ii split into the parts without and with decay.
     lin_fixed: [f64; 6],
     lin_decay: [f64; 6],
@@ -263,6 +277,7 @@ impl Damping {
             hull_coef: hull_lift_drag
                 .map(|h| h.coefficients())
                 .unwrap_or((0.0, 0.0)),
+            crossflow_dx: crossflow.map_or(0.0, |c| c.station_spacing_m()),
             lin_fixed: core::array::from_fn(|i| if decays(i) { 0.0 } else { linear[i][i] }),
             lin_decay: core::array::from_fn(|i| if decays(i) { linear[i][i] } else { 0.0 }),
             has_quadratic: quadratic.iter().any(|d| *d != 0.0),
@@ -350,7 +365,7 @@ impl Damping {
             }
         }
         if let Some(cf) = &self.crossflow {
-            let c = cf.force(nu_r, rho);
+            let c = cf.force_at(nu_r, rho, self.crossflow_dx);
             f[1] += c[1];
             f[2] += c[2];
             f[4] += c[4];

@@ -108,12 +108,11 @@ impl<T: Real> EulerTrig<T> {
             ..
         } = *self;
         let [p, q, r] = *w;
-        let tth = sth / cth;
-        [
-            p + sphi * tth * q + cphi * tth * r,
-            cphi * q - sphi * r,
-            sphi / cth * q + cphi / cth * r,
-        ]
+        // psi' = (sin phi q + cos phi r) / cos theta and phi' = p + sin theta psi': the same
+        // rows with one division instead of three (divisions are the slowest arithmetic in
+        // the right-hand side and wait on one another in the divider).
+        let psi_dot = (sphi * q + cphi * r) / cth;
+        [p + sth * psi_dot, cphi * q - sphi * r, psi_dot]
     }
 }
 
