@@ -7,6 +7,9 @@
 //! generalized damping force is `-D(nu_r) nu_r`. Vehicle files hold SNAME derivatives
 //! (`X_u = -D[0][0]` <= 0, `X_uu` = X_{|u|u} <= 0), see [`crate::vehicle`].
 
+mod strips;
+pub use strips::StripSums;
+
 use crate::real::Real;
 use crate::rigid_body::Mat6;
 
@@ -106,11 +109,43 @@ impl Crossflow {
         self.length_m / self.strips.max(1) as f64
     }
 
-    /// [`Crossflow::force`] with the station spacing `dx` from
-    /// [`Crossflow::station_spacing_m`] given (cached by [`Damping`]: a division fewer per
-    /// evaluation).
+    /// The closed-form strip sums of this station layout (see [`StripSums`]).
+    pub fn strip_sums(&self) -> StripSums {
+        StripSums::new(
+            -0.5 * self.length_m,
+            self.station_spacing_m(),
+            self.strips.max(1) + 1,
+        )
+    }
+
+    /// [`Crossflow::force`] from the closed-form sums `sums` (from [`Crossflow::strip_sums`];
+    /// cached by [`Damping`]): a fixed number of operations instead of the station loop, the
+    /// same forces to rounding.
     #[inline(always)]
-    pub fn force_at<T: Real>(&self, nu_r: &[T; 6], rho: f64, dx: f64) -> [T; 6] {
+    pub fn force_closed_form<T: Real>(&self, sums: &StripSums, nu_r: &[T; 6], rho: f64) -> [T; 6] {
+        let (v, w, q, r) = (nu_r[1], nu_r[2], nu_r[4], nu_r[5]);
+        let (y, nn) = sums.sums(v, r);
+        let (z, m) = if self.vertical {
+            sums.sums(w, -q)
+        } else {
+            (T::zero(), T::zero())
+        };
+        self.scale(y, nn, z, m, rho, sums.spacing_m())
+    }
+
+    /// `[0 Y Z 0 M N]` from the station sums of `a|a|` and `a|a| x` of both planes, station
+    /// spacing `dx`.
+    #[inline(always)]
+    fn scale<T: Real>(&self, y: T, nn: T, z: T, m: T, rho: f64, dx: f64) -> [T; 6] {
+        let ky = -0.5 * rho * self.height_m * self.cd_2d * dx;
+        let kz = -0.5 * rho * self.width_m * self.cd_2d * dx;
+        // Moment of a heave force at x: M = -x Z.
+        [T::zero(), y * ky, z * kz, T::zero(), m * (-kz), nn * ky]
+    }
+
+    /// [`Crossflow::force`] with the station spacing `dx` given.
+    #[inline(always)]
+    fn force_at<T: Real>(&self, nu_r: &[T; 6], rho: f64, dx: f64) -> [T; 6] {
         let n = self.strips.max(1);
         let (v, w, q, r) = (nu_r[1], nu_r[2], nu_r[4], nu_r[5]);
         let x0 = -0.5 * self.length_m;
@@ -147,10 +182,7 @@ impl Crossflow {
                 x += dx;
             }
         }
-        let ky = -0.5 * rho * self.height_m * self.cd_2d * dx;
-        let kz = -0.5 * rho * self.width_m * self.cd_2d * dx;
-        // Moment of a heave force at x: M = -x Z.
-        [T::zero(), y * ky, z * kz, T::zero(), m * (-kz), nn * ky]
+        self.scale(y, nn, z, m, rho, dx)
     }
 }
 
@@ -236,8 +268,8 @@ pub struct Damping {
     crossflow: Option<Crossflow>,
     hull_lift_drag: Option<HullLiftDrag>,
     hull_coef: (f64, f64),
-    // Cross-flow station spacing L/N, m (0 without cross-flow).
-    crossflow_dx: f64,
+    // The cross-flow strip sums in closed form (a placeholder layout without cross-flow).
+    strip_sums: StripSums,
     // Diagonal fast path: D_ii split into the parts without and with decay.
     lin_fixed: [f64; 6],
     lin_decay: [f64; 6],
@@ -277,7 +309,7 @@ impl Damping {
             hull_coef: hull_lift_drag
                 .map(|h| h.coefficients())
                 .unwrap_or((0.0, 0.0)),
-            crossflow_dx: crossflow.map_or(0.0, |c| c.station_spacing_m()),
+            strip_sums: crossflow.map_or(StripSums::new(0.0, 0.0, 0), |c| c.strip_sums()),
             lin_fixed: core::array::from_fn(|i| if decays(i) { 0.0 } else { linear[i][i] }),
             lin_decay: core::array::from_fn(|i| if decays(i) { linear[i][i] } else { 0.0 }),
             has_quadratic: quadratic.iter().any(|d| *d != 0.0),
@@ -365,7 +397,7 @@ impl Damping {
             }
         }
         if let Some(cf) = &self.crossflow {
-            let c = cf.force_at(nu_r, rho, self.crossflow_dx);
+            let c = cf.force_closed_form(&self.strip_sums, nu_r, rho);
             f[1] += c[1];
             f[2] += c[2];
             f[4] += c[4];
@@ -391,6 +423,43 @@ mod tests {
         assert!((k1 - 0.027_035_94).abs() < 1e-7, "{k1}");
         assert!((k2 - 0.948_701_90).abs() < 1e-7, "{k2}");
         assert!((kp - 0.850_647_06).abs() < 1e-7, "{kp}");
+    }
+
+    /// The closed-form cross-flow force (the one damping uses) equals the station loop in both
+    /// planes, to rounding of the largest sectional force, with the Fossen REMUS layout.
+    #[test]
+    fn closed_form_crossflow_equals_the_station_loop() {
+        let cf = Crossflow {
+            length_m: 1.6,
+            height_m: 0.19,
+            width_m: 0.15,
+            cd_2d: 1.2,
+            strips: 20,
+            vertical: true,
+        };
+        let sums = cf.strip_sums();
+        let mut s = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64 * 4.0 - 2.0
+        };
+        for _ in 0..500 {
+            let nu: [f64; 6] = core::array::from_fn(|_| next());
+            let a = cf.force_closed_form(&sums, &nu, 1026.0);
+            let b = cf.force(&nu, 1026.0);
+            let sect = nu[1].abs().max(nu[2].abs()) + 0.8 * nu[4].abs().max(nu[5].abs());
+            let scale = 0.5 * 1026.0 * 0.19 * 1.2 * 1.6 * 21.0 / 20.0 * sect * sect;
+            for k in 0..6 {
+                assert!(
+                    (a[k] - b[k]).abs() <= 1e-13 * scale,
+                    "{k}: {} vs {}",
+                    a[k],
+                    b[k]
+                );
+            }
+        }
     }
 
     /// Every damping element dissipates: `nu^T f(nu) <= 0` over a grid of velocities (hull
