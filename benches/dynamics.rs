@@ -42,6 +42,11 @@ struct HandRemus {
     cf_len: f64,
     cf_k: f64,
     cf_n: usize,
+    // The station layout and power sums of the closed-form strip sums (`rhs_closed`).
+    cf_x0: f64,
+    cf_dx: f64,
+    cf_stations: f64,
+    cf_tot: [f64; 4],
     half_rho_s: f64,
     cd0: f64,
     cla: f64,
@@ -87,6 +92,14 @@ impl HandRemus {
             cf_len: cf.length_m,
             cf_k: -0.5 * rho * cf.height_m * cf.cd_2d * cf.length_m / cf.strips as f64,
             cf_n: cf.strips,
+            cf_x0: -0.5 * cf.length_m,
+            cf_dx: cf.length_m / cf.strips as f64,
+            cf_stations: (cf.strips + 1) as f64,
+            cf_tot: power_sums(
+                -0.5 * cf.length_m,
+                cf.length_m / cf.strips as f64,
+                (cf.strips + 1) as f64,
+            ),
             half_rho_s: 0.5 * rho * hl.area_m2,
             cd0: hl.cd_0,
             cla: d.hull_coefficients().0,
@@ -111,8 +124,44 @@ impl HandRemus {
         }
     }
 
+    /// The right-hand side with Fossen's station loop for the cross-flow.
     #[inline(always)]
     fn rhs(&self, x: &[f64; 20], cmd: &[f64; 8]) -> [f64; 20] {
+        self.rhs_with::<false>(x, cmd)
+    }
+
+    /// The right-hand side with the cross-flow strip sums in closed form, as the library
+    /// evaluates them: the same algorithm on both sides.
+    #[inline(always)]
+    fn rhs_closed(&self, x: &[f64; 20], cmd: &[f64; 8]) -> [f64; 20] {
+        self.rhs_with::<true>(x, cmd)
+    }
+
+    /// `(Σ a|a|, Σ a|a| x)` over the stations for `a = v + r x`, in closed form: `a` changes
+    /// sign at most once along the hull, at station `t`; each side's sum is a quadratic in
+    /// `v`, `r` with the power sums of its stations as coefficients.
+    #[inline(always)]
+    fn strip_sums(&self, v: f64, r: f64) -> (f64, f64) {
+        let (x0, h, n1) = (self.cf_x0, self.cf_dx, self.cf_stations);
+        let (sign, j) = if r != 0.0 {
+            let t = (-(v + r * x0) / (r * h)).clamp(0.0, n1);
+            let k = t as u64 as f64;
+            (r.signum(), if t > k { k + 1.0 } else { k })
+        } else if v >= 0.0 {
+            (1.0, 0.0)
+        } else {
+            (1.0, n1)
+        };
+        let p = power_sums(x0, h, j);
+        let d: [f64; 4] = core::array::from_fn(|k| sign * (self.cf_tot[k] - 2.0 * p[k]));
+        (
+            v * v * d[0] + 2.0 * v * r * d[1] + r * r * d[2],
+            v * v * d[1] + 2.0 * v * r * d[2] + r * r * d[3],
+        )
+    }
+
+    #[inline(always)]
+    fn rhs_with<const CLOSED: bool>(&self, x: &[f64; 20], cmd: &[f64; 8]) -> [f64; 20] {
         let (sphi, cphi) = libm::sincos(x[3]);
         let (sth, cth) = libm::sincos(x[4]);
         let (spsi, cpsi) = libm::sincos(x[5]);
@@ -129,16 +178,21 @@ impl HandRemus {
             -self.dl[4] * q,
             -self.dl[5] * r,
         ];
-        let dx = self.cf_len / self.cf_n as f64;
-        let (mut yh, mut nh) = (0.0, 0.0);
-        let mut xl = -0.5 * self.cf_len;
-        for _ in 0..=self.cf_n {
-            let vx = v + r * xl;
-            let sq = vx * vx.abs();
-            yh += sq;
-            nh += sq * xl;
-            xl += dx;
-        }
+        let (yh, nh) = if CLOSED {
+            self.strip_sums(v, r)
+        } else {
+            let dx = self.cf_len / self.cf_n as f64;
+            let (mut yh, mut nh) = (0.0, 0.0);
+            let mut xl = -0.5 * self.cf_len;
+            for _ in 0..=self.cf_n {
+                let vx = v + r * xl;
+                let sq = vx * vx.abs();
+                yh += sq;
+                nh += sq * xl;
+                xl += dx;
+            }
+            (yh, nh)
+        };
         f[1] += yh * self.cf_k;
         f[5] += nh * self.cf_k;
         let uxz2 = u * u + w * w;
@@ -506,6 +560,19 @@ impl HandPlain {
     }
 }
 
+/// `Σ_{i<j} x_i^k`, `k = 0..3`, for the stations `x_i = x0 + i h` (Faulhaber's sums of `i^m`).
+fn power_sums(x0: f64, h: f64, j: f64) -> [f64; 4] {
+    let s1 = 0.5 * j * (j - 1.0);
+    let s2 = (j - 1.0) * j * (2.0 * j - 1.0) / 6.0;
+    let s3 = s1 * s1;
+    [
+        j,
+        x0 * j + h * s1,
+        x0 * x0 * j + 2.0 * x0 * h * s1 + h * h * s2,
+        x0 * x0 * x0 * j + 3.0 * x0 * x0 * h * s1 + 3.0 * x0 * h * h * s2 + h * h * h * s3,
+    ]
+}
+
 /// Classical RK4 on a fixed-size array.
 #[inline(always)]
 fn hand_rk4<const N: usize, F: Fn(&[f64; N]) -> [f64; N]>(f: &F, x: &mut [f64; N], h: f64) {
@@ -561,6 +628,7 @@ fn bench_remus(c: &mut Criterion) {
     let mut d = SVector::<f64, 20>::zeros();
     veh.rhs(0.0, &xs, &us, &mut d);
     check_same(&hand.rhs(&x0, &cmd), d.as_slice());
+    check_same(&hand.rhs_closed(&x0, &cmd), d.as_slice());
     let general = HandGeneral::new(&veh);
     check_same(&general.rhs(&x0, &cmd), d.as_slice());
 
@@ -780,6 +848,12 @@ impl Kernels {
                 steps,
             )),
             "remus_hand" => black_box(remus_hand(&self.hand, &self.x0, &self.cmd, steps)),
+            "remus_hand_closed" => {
+                black_box(remus_hand_closed(&self.hand, &self.x0, &self.cmd, steps))
+            }
+            "remus_rhs_hand_closed" => black_box(remus_rhs_hand_closed(
+                &self.hand, &self.x0, &self.cmd, steps,
+            )),
             "remus_hand_general" => black_box(remus_hand_general(
                 &self.general,
                 &self.x0,
@@ -828,6 +902,27 @@ fn remus_hand(hand: &HandRemus, x0: &[f64; 20], cmd: &[f64; 8], steps: u64) -> f
         hand_rk4(&f, &mut x, DT);
     }
     x.iter().sum()
+}
+
+#[inline(never)]
+fn remus_hand_closed(hand: &HandRemus, x0: &[f64; 20], cmd: &[f64; 8], steps: u64) -> f64 {
+    let f = |x: &[f64; 20]| hand.rhs_closed(x, cmd);
+    let mut x = *x0;
+    for _ in 0..steps {
+        hand_rk4(&f, &mut x, DT);
+    }
+    x.iter().sum()
+}
+
+#[inline(never)]
+fn remus_rhs_hand_closed(hand: &HandRemus, x0: &[f64; 20], cmd: &[f64; 8], steps: u64) -> f64 {
+    let (mut x, mut acc) = (*x0, 0.0);
+    for _ in 0..steps {
+        let o = hand.rhs_closed(black_box(&x), cmd);
+        acc += black_box(&o)[6];
+        x[5] += 1e-9;
+    }
+    acc
 }
 
 #[inline(never)]
@@ -997,9 +1092,11 @@ fn main() {
     let mut k = Kernels::new();
     for (library, hand, steps) in [
         ("remus_library", "remus_hand", 1000),
+        ("remus_library", "remus_hand_closed", 1000),
         ("remus_library", "remus_hand_general", 1000),
         ("plain_library", "plain_hand", 3000),
         ("remus_rhs_library", "remus_rhs_hand", 5000),
+        ("remus_rhs_library", "remus_rhs_hand_closed", 5000),
         ("plain_rhs_library", "plain_rhs_hand", 15000),
     ] {
         paired(&mut k, library, hand, steps, rounds);
