@@ -1014,13 +1014,25 @@ fn plain_rhs_hand(hp: &HandPlain, p0: &[f64; 12], tau: &[f64; 6], steps: u64) ->
     acc
 }
 
+/// The pairs of the paired comparison: library kernel, hand kernel, steps per batch (about
+/// half a millisecond each).
+const PAIRS: [(&str, &str, u64); 7] = [
+    ("remus_library", "remus_hand", 1000),
+    ("remus_library", "remus_hand_closed", 1000),
+    ("remus_library", "remus_hand_general", 1000),
+    ("plain_library", "plain_hand", 3000),
+    ("remus_rhs_library", "remus_rhs_hand", 5000),
+    ("remus_rhs_library", "remus_rhs_hand_closed", 5000),
+    ("plain_rhs_library", "plain_rhs_hand", 15000),
+];
+
 /// Library against hand-written kernel, interleaved in one process so that the machine's drift
 /// (±10-20 % over minutes here) falls on both alike: `rounds` pairs of batches of `steps`,
 /// alternating which kernel goes first (ABBA), each pair giving the ratio of the library's time
 /// to the hand kernel's. Prints the median ratio with a distribution-free 95 % confidence
-/// interval for it (the order statistics at ranks n/2 ± 0.98 sqrt(n)).
+/// interval for it (the order statistics at ranks n/2 ± 0.98 sqrt(n)), and returns the median.
 /// A ratio below 1 means the library is faster.
-fn paired(k: &mut Kernels, library: &str, hand: &str, steps: u64, rounds: usize) {
+fn paired(k: &mut Kernels, library: &str, hand: &str, steps: u64, rounds: usize) -> f64 {
     let time = |k: &mut Kernels, name: &str| {
         let t = std::time::Instant::now();
         k.run(name, steps);
@@ -1055,6 +1067,42 @@ fn paired(k: &mut Kernels, library: &str, hand: &str, steps: u64, rounds: usize)
         ratios[lo],
         ratios[hi]
     );
+    ratios[n / 2]
+}
+
+/// The paired comparison in `procs` separate processes (this binary, re-run with
+/// `AUV_BENCH_PAIRED=child`): the within-process interval above is narrow, but where the code
+/// and stack land in memory changes from one process to the next and moves the ratio by a
+/// few per cent, so the spread over processes is the honest uncertainty. Prints, per pair,
+/// the median over processes and their range.
+fn paired_processes(procs: usize) {
+    let exe = std::env::current_exe().expect("the bench binary's path");
+    let mut medians = vec![Vec::new(); PAIRS.len()];
+    for _ in 0..procs {
+        let out = std::process::Command::new(&exe)
+            .env("AUV_BENCH_PAIRED", "child")
+            .output()
+            .expect("the bench binary re-runs itself");
+        assert!(out.status.success(), "paired child failed: {out:?}");
+        let text = String::from_utf8_lossy(&out.stdout);
+        for line in text.lines().filter_map(|l| l.strip_prefix("median ")) {
+            let mut it = line.split_whitespace();
+            let (i, r) = (it.next().unwrap(), it.next().unwrap());
+            medians[i.parse::<usize>().unwrap()].push(r.parse::<f64>().unwrap());
+        }
+    }
+    println!(
+        "paired comparison, library time / hand time (< 1: the library is faster), {procs} processes:"
+    );
+    for ((library, hand, _), mut m) in PAIRS.into_iter().zip(medians) {
+        m.sort_by(f64::total_cmp);
+        println!(
+            "  {library:>18} / {hand:<22} median {:.3}, range {:.3}-{:.3}",
+            m[m.len() / 2],
+            m[0],
+            m[m.len() - 1]
+        );
+    }
 }
 
 /// `AUV_BENCH_KERNEL=<kernel> AUV_BENCH_STEPS=N` runs N steps of that kernel and exits
@@ -1081,24 +1129,25 @@ fn main() {
         count_mode(&kernel, steps);
         return;
     }
+    // The comparison of record for "the library no slower than the hand-written kernel":
+    // interleaved, so drift cancels; each process prints its pairs, the parent the summary.
+    if std::env::var("AUV_BENCH_PAIRED").as_deref() == Ok("child") {
+        let rounds = std::env::var("AUV_BENCH_PAIRED_ROUNDS")
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(201);
+        let mut k = Kernels::new();
+        for (i, (library, hand, steps)) in PAIRS.into_iter().enumerate() {
+            let m = paired(&mut k, library, hand, steps, rounds);
+            println!("median {i} {m}");
+        }
+        return;
+    }
     benches();
     Criterion::default().configure_from_args().final_summary();
-    // The comparison of record for "the library no slower than the hand-written kernel":
-    // interleaved, so drift cancels. Batches of about half a millisecond each.
-    let rounds = std::env::var("AUV_BENCH_PAIRED_ROUNDS")
+    let procs = std::env::var("AUV_BENCH_PAIRED_PROCS")
         .ok()
         .and_then(|s| s.parse().ok())
-        .unwrap_or(401);
-    let mut k = Kernels::new();
-    for (library, hand, steps) in [
-        ("remus_library", "remus_hand", 1000),
-        ("remus_library", "remus_hand_closed", 1000),
-        ("remus_library", "remus_hand_general", 1000),
-        ("plain_library", "plain_hand", 3000),
-        ("remus_rhs_library", "remus_rhs_hand", 5000),
-        ("remus_rhs_library", "remus_rhs_hand_closed", 5000),
-        ("plain_rhs_library", "plain_rhs_hand", 15000),
-    ] {
-        paired(&mut k, library, hand, steps, rounds);
-    }
+        .unwrap_or(5);
+    paired_processes(procs);
 }
