@@ -1,13 +1,20 @@
 //! Right-hand-side evaluations and RK4 steps per second of the full REMUS 100 model and of the
 //! plain 6-DOF model, each against a hand-written, fixed-size, f64-only version of the same
-//! equations with a hand-written RK4 in this file. REMUS has two: `hand` is specialised to
-//! its geometry (terms that are zero for REMUS are left out by hand), `hand_general` keeps the
-//! library's general actuator and added-mass formulas, so library vs `hand_general` is the cost
-//! of the abstractions (generic scalar, traits, integrator engine) and `hand_general` vs `hand`
-//! the cost of generality. Before timing, each hand-written RHS is checked against the
-//! library's at a cruising, turning state (agreement to round-off). The hand-written kernels
-//! take sine and cosine together (`libm::sincos`), as the library does: the comparison is of
-//! the structure, not of a trigonometric shortcut only one side has.
+//! equations with a hand-written RK4 in this file. REMUS has three: `hand` is specialised to
+//! its geometry (terms that are zero for REMUS are left out by hand) and sums the cross-flow
+//! station by station as Fossen's code does, `hand_closed` is the same with the cross-flow
+//! sums in closed form as the library evaluates them (the same algorithm on both sides), and
+//! `hand_general` keeps the library's general actuator and added-mass formulas, so library vs
+//! `hand_general` is the cost of the abstractions (generic scalar, traits, integrator engine)
+//! and `hand_general` vs `hand` the cost of generality. Before timing, each hand-written RHS is
+//! checked against the library's at a cruising, turning state (agreement to round-off). The
+//! hand-written kernels take sine and cosine together (`libm::sincos`), as the library does:
+//! the comparison is of the structure, not of a trigonometric shortcut only one side has.
+//!
+//! After criterion's groups, the paired comparison (see [`paired`] and
+//! [`paired_processes`]): library and hand kernel interleaved, in five processes, the measure
+//! of record for "the library no slower than the hand-written kernel" on a machine whose speed
+//! drifts. `AUV_BENCH_KERNEL` runs one kernel for instruction counting (see [`count_mode`]).
 //!
 //! `cargo bench --bench dynamics` (short by default: 10 samples, 1 s each).
 

@@ -98,7 +98,9 @@ pub struct Crossflow {
 }
 
 impl Crossflow {
-    /// The generalized force `[0 Y Z 0 M N]` for relative velocity `nu_r` and water density.
+    /// The generalized force `[0 Y Z 0 M N]` for relative velocity `nu_r` and water density,
+    /// summed station by station (the reference; [`Damping`] uses
+    /// [`Crossflow::force_closed_form`]).
     #[inline(always)]
     pub fn force<T: Real>(&self, nu_r: &[T; 6], rho: f64) -> [T; 6] {
         self.force_at(nu_r, rho, self.station_spacing_m())
@@ -397,6 +399,7 @@ impl Damping {
             }
         }
         if let Some(cf) = &self.crossflow {
+            // The station sums in closed form: the same force as `Crossflow::force`'s loop.
             let c = cf.force_closed_form(&self.strip_sums, nu_r, rho);
             f[1] += c[1];
             f[2] += c[2];

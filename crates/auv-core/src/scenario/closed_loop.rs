@@ -1,5 +1,5 @@
-//! Feedback loops of closed-loop scenarios: a [`Pid`](crate::pid::Pid) (or the depth cascade
-//! [`DepthController`](crate::pid::DepthController)) on one measured state (depth `z`, heading
+//! Feedback loops of closed-loop scenarios: a [`Pid`] (or the depth cascade
+//! [`DepthController`]) on one measured state (depth `z`, heading
 //! `psi`, surge speed `u`, pitch `theta`) tracking a piecewise-constant set-point schedule,
 //! updated at the control ticks. Its output is added, with gains, to one or more input
 //! channels: a rudder, a propeller, or several thrusters through an allocation.

@@ -1,6 +1,6 @@
 //! The input source of a scenario: open-loop signals, zig-zags and feedback loops on the
 //! channels of a system with `NX` states and `NU` inputs, as an
-//! [`InputSource`](crate::integrate::InputSource).
+//! [`InputSource`].
 //!
 //! Breakpoints are the switching times of the signals (step times, ramp ends) and, while
 //! anything is sampled (a ramp or sine in progress, a zig-zag, a feedback loop), the control
