@@ -231,7 +231,7 @@ pub fn execute(args: Args) -> CliResult {
         && let Some(dest) = dest
     {
         eprintln!(
-            "wrote {}: {} samples x {} columns; {} s simulated in {:.1} ms ({}, {} steps, {} RHS evaluations)",
+            "wrote {}: {} samples x {} columns; {} s simulated and written in {:.1} ms ({}, {} steps, {} RHS evaluations)",
             dest.display(),
             info.samples,
             scenario.columns.len(),
@@ -295,7 +295,7 @@ fn run_steering(args: &Args, loaded: &load::SteeringLoaded) -> CliResult {
         && let Some(dest) = written
     {
         eprintln!(
-            "wrote {}: {} samples x {} columns (steering model of {}); {} s simulated in {:.1} ms ({} steps)",
+            "wrote {}: {} samples x {} columns (steering model of {}); {} s simulated and written in {:.1} ms ({} steps)",
             dest.display(),
             info.samples,
             names.len(),
