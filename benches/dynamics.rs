@@ -789,9 +789,10 @@ criterion_group! {
     targets = bench_remus, bench_plain
 }
 /// The kernels of the benchmarks above, each run for a given number of steps from the same
-/// start: RK4 steps `<remus|plain>_<library|hand>` (and `remus_hand_general`), right-hand-side
-/// evaluations `<remus|plain>_rhs_<library|hand>` (the loops of the `rhs/*` benchmarks). Every
-/// run starts from the same state, so every batch integrates the same trajectory.
+/// start: RK4 steps `<remus|plain>_<library|hand>` (and `remus_hand_closed`,
+/// `remus_hand_general`), right-hand-side evaluations `<remus|plain>_rhs_<library|hand>` (and
+/// `remus_rhs_hand_closed`; the loops of the `rhs/*` benchmarks). Every run starts from the
+/// same state, so every batch integrates the same trajectory.
 struct Kernels {
     veh: Vehicle,
     hand: HandRemus,
