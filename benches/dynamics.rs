@@ -624,156 +624,44 @@ fn check_same<const N: usize>(a: &[f64; N], b: &[f64]) {
     }
 }
 
-fn bench_remus(c: &mut Criterion) {
-    let veh = remus();
-    let hand = HandRemus::new(&veh);
-    let x0 = remus_state();
-    let mut cmd = [0.0; 8];
-    cmd[..3].copy_from_slice(&[25.4, -0.087, 0.0]);
-    let xs = SVector::<f64, 20>::from_column_slice(&x0);
-    let us = SVector::<f64, 8>::from_column_slice(&cmd);
-    let mut d = SVector::<f64, 20>::zeros();
-    veh.rhs(0.0, &xs, &us, &mut d);
-    check_same(&hand.rhs(&x0, &cmd), d.as_slice());
-    check_same(&hand.rhs_closed(&x0, &cmd), d.as_slice());
-    let general = HandGeneral::new(&veh);
-    check_same(&general.rhs(&x0, &cmd), d.as_slice());
-
-    let mut g = c.benchmark_group("remus100");
+/// One criterion group: each benchmark runs [`STEPS`] steps of one of the [`Kernels`],
+/// labelled `(benchmark, kernel)`.
+fn bench_group(c: &mut Criterion, group: &str, benches: &[(&str, &str)]) {
+    let mut k = Kernels::new();
+    let mut g = c.benchmark_group(group);
     g.throughput(Throughput::Elements(STEPS));
-    g.bench_function("rhs/library", |b| {
-        b.iter(|| {
-            let mut acc = 0.0;
-            // The output local to the loop, as the hand kernel's return value is.
-            let (mut x, mut d) = (xs, xs);
-            for _ in 0..STEPS {
-                veh.rhs(0.0, black_box(&x), &us, &mut d);
-                acc += black_box(&d)[6];
-                x[5] += 1e-9;
-            }
-            black_box(acc)
-        })
-    });
-    g.bench_function("rhs/hand", |b| {
-        b.iter(|| {
-            let mut acc = 0.0;
-            let mut x = x0;
-            for _ in 0..STEPS {
-                let o = hand.rhs(black_box(&x), &cmd);
-                acc += black_box(&o)[6];
-                x[5] += 1e-9;
-            }
-            black_box(acc)
-        })
-    });
-    g.bench_function("rhs/hand_general", |b| {
-        b.iter(|| {
-            let mut acc = 0.0;
-            let mut x = x0;
-            for _ in 0..STEPS {
-                let o = general.rhs(black_box(&x), &cmd);
-                acc += black_box(&o)[6];
-                x[5] += 1e-9;
-            }
-            black_box(acc)
-        })
-    });
-    g.bench_function("rk4_step/library", |b| {
-        let mut rk = Rk4::rk4(DT, &xs);
-        b.iter(|| {
-            let mut x = xs;
-            let mut t = 0.0;
-            for _ in 0..STEPS {
-                rk.step(&veh, &mut t, &mut x, &us, f64::INFINITY).unwrap();
-            }
-            black_box(x)
-        })
-    });
-    g.bench_function("rk4_step/hand", |b| {
-        let f = |x: &[f64; 20]| hand.rhs(x, &cmd);
-        b.iter(|| {
-            let mut x = x0;
-            for _ in 0..STEPS {
-                hand_rk4(&f, &mut x, DT);
-            }
-            black_box(x)
-        })
-    });
-    g.bench_function("rk4_step/hand_general", |b| {
-        let f = |x: &[f64; 20]| general.rhs(x, &cmd);
-        b.iter(|| {
-            let mut x = x0;
-            for _ in 0..STEPS {
-                hand_rk4(&f, &mut x, DT);
-            }
-            black_box(x)
-        })
-    });
+    for &(label, kernel) in benches {
+        g.bench_function(label, |b| b.iter(|| k.run(kernel, STEPS)));
+    }
     g.finish();
 }
 
-fn bench_plain(c: &mut Criterion) {
-    let m = Plain6Dof::matsya2();
-    let hand = HandPlain::new(&m);
-    let x0 = [
-        0.0, 0.0, 1.0, 0.1, -0.05, 0.3, 0.4, 0.05, -0.02, 0.02, 0.01, 0.05,
-    ];
-    let tau = [10.0, 2.0, -1.0, 0.1, 0.2, 0.3];
-    let xs = SVector::<f64, 12>::from_column_slice(&x0);
-    let ts = SVector::<f64, 6>::from_column_slice(&tau);
-    let mut d = SVector::<f64, 12>::zeros();
-    m.rhs(0.0, &xs, &ts, &mut d);
-    check_same(&hand.rhs(&x0, &tau), d.as_slice());
+fn bench_remus(c: &mut Criterion) {
+    bench_group(
+        c,
+        "remus100",
+        &[
+            ("rhs/library", "remus_rhs_library"),
+            ("rhs/hand", "remus_rhs_hand"),
+            ("rhs/hand_general", "remus_rhs_hand_general"),
+            ("rk4_step/library", "remus_library"),
+            ("rk4_step/hand", "remus_hand"),
+            ("rk4_step/hand_general", "remus_hand_general"),
+        ],
+    );
+}
 
-    let mut g = c.benchmark_group("plain6dof");
-    g.throughput(Throughput::Elements(STEPS));
-    g.bench_function("rhs/library", |b| {
-        b.iter(|| {
-            let mut acc = 0.0;
-            // The output local to the loop, as the hand kernel's return value is.
-            let (mut x, mut d) = (xs, xs);
-            for _ in 0..STEPS {
-                m.rhs(0.0, black_box(&x), &ts, &mut d);
-                acc += black_box(&d)[6];
-                x[5] += 1e-9;
-            }
-            black_box(acc)
-        })
-    });
-    g.bench_function("rhs/hand", |b| {
-        b.iter(|| {
-            let mut acc = 0.0;
-            let mut x = x0;
-            for _ in 0..STEPS {
-                let o = hand.rhs(black_box(&x), &tau);
-                acc += black_box(&o)[6];
-                x[5] += 1e-9;
-            }
-            black_box(acc)
-        })
-    });
-    g.bench_function("rk4_step/library", |b| {
-        let mut rk = Rk4::rk4(DT, &xs);
-        b.iter(|| {
-            let mut x = xs;
-            let mut t = 0.0;
-            for _ in 0..STEPS {
-                rk.step(&m, &mut t, &mut x, &ts, f64::INFINITY).unwrap();
-            }
-            black_box(x)
-        })
-    });
-    g.bench_function("rk4_step/hand", |b| {
-        let f = |x: &[f64; 12]| hand.rhs(x, &tau);
-        b.iter(|| {
-            let mut x = x0;
-            for _ in 0..STEPS {
-                hand_rk4(&f, &mut x, DT);
-            }
-            black_box(x)
-        })
-    });
-    g.finish();
+fn bench_plain(c: &mut Criterion) {
+    bench_group(
+        c,
+        "plain6dof",
+        &[
+            ("rhs/library", "plain_rhs_library"),
+            ("rhs/hand", "plain_rhs_hand"),
+            ("rk4_step/library", "plain_library"),
+            ("rk4_step/hand", "plain_hand"),
+        ],
+    );
 }
 
 fn config() -> Criterion {
@@ -824,7 +712,7 @@ impl Kernels {
         ];
         let ps = SVector::<f64, 12>::from_column_slice(&p0);
         let tau = [10.0, 2.0, -1.0, 0.1, 0.2, 0.3];
-        Self {
+        let me = Self {
             hand: HandRemus::new(&veh),
             general: HandGeneral::new(&veh),
             us: SVector::<f64, 8>::from_column_slice(&cmd),
@@ -840,7 +728,22 @@ impl Kernels {
             p0,
             tau,
             ps,
-        }
+        };
+        me.check();
+        me
+    }
+
+    /// Each hand-written RHS against the library's at the start state (agreement to
+    /// round-off), before anything is timed.
+    fn check(&self) {
+        let mut d = self.xs;
+        self.veh.rhs(0.0, &self.xs, &self.us, &mut d);
+        check_same(&self.hand.rhs(&self.x0, &self.cmd), d.as_slice());
+        check_same(&self.hand.rhs_closed(&self.x0, &self.cmd), d.as_slice());
+        check_same(&self.general.rhs(&self.x0, &self.cmd), d.as_slice());
+        let mut d = self.ps;
+        self.m.rhs(0.0, &self.ps, &self.ts, &mut d);
+        check_same(&self.hp.rhs(&self.p0, &self.tau), d.as_slice());
     }
 
     /// Runs `steps` of `kernel`; the result goes through `black_box`. Each kernel is its own
@@ -880,6 +783,12 @@ impl Kernels {
                 black_box(remus_rhs_library(&self.veh, &self.xs, &self.us, steps))
             }
             "remus_rhs_hand" => black_box(remus_rhs_hand(&self.hand, &self.x0, &self.cmd, steps)),
+            "remus_rhs_hand_general" => black_box(remus_rhs_hand_general(
+                &self.general,
+                &self.x0,
+                &self.cmd,
+                steps,
+            )),
             "plain_rhs_library" => black_box(plain_rhs_library(&self.m, &self.ps, &self.ts, steps)),
             "plain_rhs_hand" => black_box(plain_rhs_hand(&self.hp, &self.p0, &self.tau, steps)),
             other => panic!("unknown kernel {other}"),
@@ -904,43 +813,32 @@ fn remus_library(
 
 #[inline(never)]
 fn remus_hand(hand: &HandRemus, x0: &[f64; 20], cmd: &[f64; 8], steps: u64) -> f64 {
-    let f = |x: &[f64; 20]| hand.rhs(x, cmd);
-    let mut x = *x0;
-    for _ in 0..steps {
-        hand_rk4(&f, &mut x, DT);
-    }
-    x.iter().sum()
+    hand_rk4_run(|x| hand.rhs(x, cmd), x0, steps)
 }
 
 #[inline(never)]
 fn remus_hand_closed(hand: &HandRemus, x0: &[f64; 20], cmd: &[f64; 8], steps: u64) -> f64 {
-    let f = |x: &[f64; 20]| hand.rhs_closed(x, cmd);
-    let mut x = *x0;
-    for _ in 0..steps {
-        hand_rk4(&f, &mut x, DT);
-    }
-    x.iter().sum()
+    hand_rk4_run(|x| hand.rhs_closed(x, cmd), x0, steps)
 }
 
 #[inline(never)]
 fn remus_rhs_hand_closed(hand: &HandRemus, x0: &[f64; 20], cmd: &[f64; 8], steps: u64) -> f64 {
-    let (mut x, mut acc) = (*x0, 0.0);
-    for _ in 0..steps {
-        let o = hand.rhs_closed(black_box(&x), cmd);
-        acc += black_box(&o)[6];
-        x[5] += 1e-9;
-    }
-    acc
+    hand_rhs_run(|x| hand.rhs_closed(x, cmd), x0, steps)
 }
 
 #[inline(never)]
 fn remus_hand_general(general: &HandGeneral, x0: &[f64; 20], cmd: &[f64; 8], steps: u64) -> f64 {
-    let f = |x: &[f64; 20]| general.rhs(x, cmd);
-    let mut x = *x0;
-    for _ in 0..steps {
-        hand_rk4(&f, &mut x, DT);
-    }
-    x.iter().sum()
+    hand_rk4_run(|x| general.rhs(x, cmd), x0, steps)
+}
+
+#[inline(never)]
+fn remus_rhs_hand_general(
+    general: &HandGeneral,
+    x0: &[f64; 20],
+    cmd: &[f64; 8],
+    steps: u64,
+) -> f64 {
+    hand_rhs_run(|x| general.rhs(x, cmd), x0, steps)
 }
 
 #[inline(never)]
@@ -960,12 +858,7 @@ fn plain_library(
 
 #[inline(never)]
 fn plain_hand(hp: &HandPlain, p0: &[f64; 12], tau: &[f64; 6], steps: u64) -> f64 {
-    let f = |x: &[f64; 12]| hp.rhs(x, tau);
-    let mut x = *p0;
-    for _ in 0..steps {
-        hand_rk4(&f, &mut x, DT);
-    }
-    x.iter().sum()
+    hand_rk4_run(|x| hp.rhs(x, tau), p0, steps)
 }
 
 #[inline(never)]
@@ -986,13 +879,7 @@ fn remus_rhs_library(
 
 #[inline(never)]
 fn remus_rhs_hand(hand: &HandRemus, x0: &[f64; 20], cmd: &[f64; 8], steps: u64) -> f64 {
-    let (mut x, mut acc) = (*x0, 0.0);
-    for _ in 0..steps {
-        let o = hand.rhs(black_box(&x), cmd);
-        acc += black_box(&o)[6];
-        x[5] += 1e-9;
-    }
-    acc
+    hand_rhs_run(|x| hand.rhs(x, cmd), x0, steps)
 }
 
 #[inline(never)]
@@ -1013,9 +900,34 @@ fn plain_rhs_library(
 
 #[inline(never)]
 fn plain_rhs_hand(hp: &HandPlain, p0: &[f64; 12], tau: &[f64; 6], steps: u64) -> f64 {
-    let (mut x, mut acc) = (*p0, 0.0);
+    hand_rhs_run(|x| hp.rhs(x, tau), p0, steps)
+}
+
+/// `steps` hand-written RK4 steps of `f` from `x0`.
+#[inline(always)]
+fn hand_rk4_run<const N: usize>(
+    f: impl Fn(&[f64; N]) -> [f64; N],
+    x0: &[f64; N],
+    steps: u64,
+) -> f64 {
+    let mut x = *x0;
     for _ in 0..steps {
-        let o = hp.rhs(black_box(&x), tau);
+        hand_rk4(&f, &mut x, DT);
+    }
+    x.iter().sum()
+}
+
+/// `steps` evaluations of the hand-written right-hand side `f` from `x0`, the heading nudged
+/// by 1e-9 rad each time (the loop of the library's `*_rhs_library` kernels).
+#[inline(always)]
+fn hand_rhs_run<const N: usize>(
+    f: impl Fn(&[f64; N]) -> [f64; N],
+    x0: &[f64; N],
+    steps: u64,
+) -> f64 {
+    let (mut x, mut acc) = (*x0, 0.0);
+    for _ in 0..steps {
+        let o = f(black_box(&x));
         acc += black_box(&o)[6];
         x[5] += 1e-9;
     }

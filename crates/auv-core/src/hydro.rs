@@ -428,6 +428,18 @@ mod tests {
         assert!((kp - 0.850_647_06).abs() < 1e-7, "{kp}");
     }
 
+    /// A xorshift64 stream of uniform numbers in `[lo, hi)` for the randomized tests here and
+    /// in `strips`.
+    pub(super) fn uniform_stream(seed: u64, lo: f64, hi: f64) -> impl FnMut() -> f64 {
+        let mut s = seed;
+        move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            lo + (hi - lo) * ((s >> 11) as f64 / (1u64 << 53) as f64)
+        }
+    }
+
     /// The closed-form cross-flow force (the one damping uses) equals the station loop in both
     /// planes, to rounding of the largest sectional force, with the Fossen REMUS layout.
     #[test]
@@ -441,13 +453,7 @@ mod tests {
             vertical: true,
         };
         let sums = cf.strip_sums();
-        let mut s = 0x2545_f491_4f6c_dd1d_u64;
-        let mut next = || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 11) as f64 / (1u64 << 53) as f64 * 4.0 - 2.0
-        };
+        let mut next = uniform_stream(0x2545_f491_4f6c_dd1d, -2.0, 2.0);
         for _ in 0..500 {
             let nu: [f64; 6] = core::array::from_fn(|_| next());
             let a = cf.force_closed_form(&sums, &nu, 1026.0);
@@ -494,13 +500,7 @@ mod tests {
             Some(cf),
             Some(hl),
         );
-        let mut s = 0x1234_5678_u64;
-        let mut next = || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 11) as f64 / (1u64 << 53) as f64 * 4.0 - 2.0
-        };
+        let mut next = uniform_stream(0x1234_5678, -2.0, 2.0);
         for _ in 0..1000 {
             let nu: [f64; 6] = core::array::from_fn(|_| next());
             let f = d.force(&nu, 1026.0);

@@ -112,13 +112,7 @@ mod tests {
     /// station, or not at all, including `s = 0` and `c = 0`.
     #[test]
     fn closed_form_equals_the_station_loop() {
-        let mut st = 0x9e37_79b9_7f4a_7c15_u64;
-        let mut next = || {
-            st ^= st << 13;
-            st ^= st >> 7;
-            st ^= st << 17;
-            (st >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut next = crate::hydro::tests::uniform_stream(0x9e37_79b9_7f4a_7c15, -1.0, 1.0);
         let mut sign_changes = 0;
         for (len, n) in [(1.6, 20), (1.6, 21), (3.0, 1), (5.0, 200)] {
             let (x0, dx) = (-0.5 * len, len / n as f64);
