@@ -289,8 +289,21 @@ class Remus100:
     ``n delta_r delta_s`` (rev/s, rad), 15 in all.
     """
 
-    def __init__(self, hidden: Optional[Hidden] = None, *, terms: Optional[Mapping[str, bool]] = None):
+    def __init__(
+        self,
+        hidden: Optional[Hidden] = None,
+        *,
+        terms: Optional[Mapping[str, bool]] = None,
+        reverse_flow: str = "fossen",
+        w_minus_b_on: str = "buoyancy",
+    ):
         self.hidden = hidden if hidden is not None else Hidden()
+        if reverse_flow not in ("fossen", "symmetric"):
+            raise ValueError(f"reverse_flow: `{reverse_flow}` is not fossen or symmetric")
+        if w_minus_b_on not in ("buoyancy", "weight"):
+            raise ValueError(f"w_minus_b_on: `{w_minus_b_on}` is not buoyancy or weight")
+        self.reverse_flow = reverse_flow
+        self.w_minus_b_on = w_minus_b_on
         self.terms = {t: True for t in TERMS}
         for k, v in (terms or {}).items():
             if k not in self.terms:
@@ -303,6 +316,9 @@ class Remus100:
         self.I_cg = (2.0 / 5.0 * m * b**2, 1.0 / 5.0 * m * (a**2 + b**2), 1.0 / 5.0 * m * (a**2 + b**2))
         self.W = m * G
         self.B = self.W - h.w_minus_b_n
+        if w_minus_b_on == "weight":
+            self.B = self.W
+            self.W = self.B + h.w_minus_b_n
         self.r_g = (R_G[0], R_G[1], h.r_g_z_m)
         self.r_b = (h.cb_x_m, R_B[1], R_B[2])
         self.M_RB = self._m_rb(self.r_g)
@@ -381,11 +397,14 @@ class Remus100:
         cl_alpha = math.pi * ar / (1.0 + math.sqrt(1.0 + (ar / 2.0) ** 2))
         cd0 = self.CD_0
         k_ind = 1.0 / (math.pi * OSWALD * ar)
+        symmetric = self.reverse_flow == "symmetric"
         q_ld = 0.5 * RHO * self.S_hull if on["liftdrag"] else 0.0
         # Cross-flow drag (crossFlowDrag): Fossen's 21 stations of weight L/20.
         dx = LENGTH / CROSSFLOW_STRIPS
         stations = [-LENGTH / 2.0 + i * dx for i in range(CROSSFLOW_STRIPS + 1)]
         k_cf = 0.5 * RHO * DIAM * self.cd_2d * dx
+        half_l, n_st = LENGTH / 2.0, float(len(stations))
+        sum_x2 = math.fsum(x * x for x in stations)
         crossflow = on["crossflow"]
         # Restoring.
         W, B = self.W, self.B
@@ -459,19 +478,26 @@ class Remus100:
                 f5 -= d6 * r
             if q_ld:
                 alpha = atan2(wr, ur)
-                cl = cl_alpha * alpha
+                cl = cl_alpha * (atan2(wr, abs(ur)) if symmetric else alpha)
                 cd = cd0 + cl * cl * k_ind
                 qd = q_ld * U_r * U_r
                 ca, sa = cos(alpha), sin(alpha)
                 f0 += -ca * qd * cd + sa * qd * cl
                 f2 += -sa * qd * cd - ca * qd * cl
             if crossflow:
-                yh = nh = 0.0
-                for xl in stations:
-                    vx = vr + xl * r
-                    ucf = abs(vx) * vx
-                    yh -= ucf
-                    nh -= xl * ucf
+                if abs(vr) >= half_l * abs(r):
+                    # No station changes sign: the sums in closed form (the stations are
+                    # symmetric about the CO, so the odd moments of x vanish).
+                    sgn = 1.0 if vr > 0.0 else -1.0
+                    yh = -sgn * (n_st * vr * vr + sum_x2 * r * r)
+                    nh = -sgn * 2.0 * sum_x2 * vr * r
+                else:
+                    yh = nh = 0.0
+                    for xl in stations:
+                        vx = vr + xl * r
+                        ucf = abs(vx) * vx
+                        yh -= ucf
+                        nh -= xl * ucf
                 f1 += k_cf * yh
                 f5 += k_cf * nh
             if restoring:
@@ -707,6 +733,8 @@ def manoeuvre(rng: np.random.Generator, t: np.ndarray, *, straight_secs: float =
         ]
     ):
         times, values = steps(lo, hi, h0, h1, signed, start)
+        if len(times) == 0:  # the record ends before the first step
+            continue
         # The value scheduled at the latest step time <= t[k] is logged at sample k (so
         # commands change exactly at sample times); before the first step: 0 (fins).
         k = np.searchsorted(times, t, side="right") - 1
