@@ -444,12 +444,30 @@ class Remus100:
             f0 = f1 = f2 = f3 = f4 = f5 = 0.0
             if coriolis:
                 # -C_RB(nu_r) nu_r = [a x w ; a x v_r + b x w].
-                a0 = m11[0][0] * ur + m11[0][1] * vr + m11[0][2] * wr + m12[0][0] * p + m12[0][1] * q + m12[0][2] * r
-                a1 = m11[1][0] * ur + m11[1][1] * vr + m11[1][2] * wr + m12[1][0] * p + m12[1][1] * q + m12[1][2] * r
-                a2 = m11[2][0] * ur + m11[2][1] * vr + m11[2][2] * wr + m12[2][0] * p + m12[2][1] * q + m12[2][2] * r
-                b0 = m21[0][0] * ur + m21[0][1] * vr + m21[0][2] * wr + m22[0][0] * p + m22[0][1] * q + m22[0][2] * r
-                b1 = m21[1][0] * ur + m21[1][1] * vr + m21[1][2] * wr + m22[1][0] * p + m22[1][1] * q + m22[1][2] * r
-                b2 = m21[2][0] * ur + m21[2][1] * vr + m21[2][2] * wr + m22[2][0] * p + m22[2][1] * q + m22[2][2] * r
+                a0 = (
+                    m11[0][0] * ur + m11[0][1] * vr + m11[0][2] * wr
+                    + m12[0][0] * p + m12[0][1] * q + m12[0][2] * r
+                )
+                a1 = (
+                    m11[1][0] * ur + m11[1][1] * vr + m11[1][2] * wr
+                    + m12[1][0] * p + m12[1][1] * q + m12[1][2] * r
+                )
+                a2 = (
+                    m11[2][0] * ur + m11[2][1] * vr + m11[2][2] * wr
+                    + m12[2][0] * p + m12[2][1] * q + m12[2][2] * r
+                )
+                b0 = (
+                    m21[0][0] * ur + m21[0][1] * vr + m21[0][2] * wr
+                    + m22[0][0] * p + m22[0][1] * q + m22[0][2] * r
+                )
+                b1 = (
+                    m21[1][0] * ur + m21[1][1] * vr + m21[1][2] * wr
+                    + m22[1][0] * p + m22[1][1] * q + m22[1][2] * r
+                )
+                b2 = (
+                    m21[2][0] * ur + m21[2][1] * vr + m21[2][2] * wr
+                    + m22[2][0] * p + m22[2][1] * q + m22[2][2] * r
+                )
                 f0 += a1 * r - a2 * q
                 f1 += a2 * p - a0 * r
                 f2 += a0 * q - a1 * p
@@ -540,12 +558,30 @@ class Remus100:
                 f0 += ded * thrust
                 f3 += K_PROP_SCALE * torque
             # nu' = Dnu_c + M^-1 tau.
-            du = minv[0][0] * f0 + minv[0][1] * f1 + minv[0][2] * f2 + minv[0][3] * f3 + minv[0][4] * f4 + minv[0][5] * f5
-            dv = minv[1][0] * f0 + minv[1][1] * f1 + minv[1][2] * f2 + minv[1][3] * f3 + minv[1][4] * f4 + minv[1][5] * f5
-            dw = minv[2][0] * f0 + minv[2][1] * f1 + minv[2][2] * f2 + minv[2][3] * f3 + minv[2][4] * f4 + minv[2][5] * f5
-            dp = minv[3][0] * f0 + minv[3][1] * f1 + minv[3][2] * f2 + minv[3][3] * f3 + minv[3][4] * f4 + minv[3][5] * f5
-            dq = minv[4][0] * f0 + minv[4][1] * f1 + minv[4][2] * f2 + minv[4][3] * f3 + minv[4][4] * f4 + minv[4][5] * f5
-            dr_ = minv[5][0] * f0 + minv[5][1] * f1 + minv[5][2] * f2 + minv[5][3] * f3 + minv[5][4] * f4 + minv[5][5] * f5
+            du = (
+                minv[0][0] * f0 + minv[0][1] * f1 + minv[0][2] * f2
+                + minv[0][3] * f3 + minv[0][4] * f4 + minv[0][5] * f5
+            )
+            dv = (
+                minv[1][0] * f0 + minv[1][1] * f1 + minv[1][2] * f2
+                + minv[1][3] * f3 + minv[1][4] * f4 + minv[1][5] * f5
+            )
+            dw = (
+                minv[2][0] * f0 + minv[2][1] * f1 + minv[2][2] * f2
+                + minv[2][3] * f3 + minv[2][4] * f4 + minv[2][5] * f5
+            )
+            dp = (
+                minv[3][0] * f0 + minv[3][1] * f1 + minv[3][2] * f2
+                + minv[3][3] * f3 + minv[3][4] * f4 + minv[3][5] * f5
+            )
+            dq = (
+                minv[4][0] * f0 + minv[4][1] * f1 + minv[4][2] * f2
+                + minv[4][3] * f3 + minv[4][4] * f4 + minv[4][5] * f5
+            )
+            dr_ = (
+                minv[5][0] * f0 + minv[5][1] * f1 + minv[5][2] * f2
+                + minv[5][3] * f3 + minv[5][4] * f4 + minv[5][5] * f5
+            )
             du += vc * r - wc * q
             dv += wc * p - uc * r
             dw += uc * q - vc * p
@@ -642,14 +678,16 @@ def simulate(
     t_end = float(t_out[-1])
     # Breakpoints: output times, and each actuator's switch times t[k] + tau_j.
     switch = [t + tau for tau in model.dead_time_s]
-    bp = np.unique(np.concatenate([t_out, *[sw[(sw > t[0]) & (sw < t_end)] for sw in switch], t[(t > t[0]) & (t < t_end)]]))
+    inner = [sw[(sw > t[0]) & (sw < t_end)] for sw in switch]
+    bp = np.unique(np.concatenate([t_out, *inner, t[(t > t[0]) & (t < t_end)]]))
     bp = bp[bp >= t[0]]
     if bp[0] > t[0]:
         bp = np.concatenate([[t[0]], bp])
     # The servo reference of each interval [bp[i], bp[i + 1]).
     idx = [np.clip(np.searchsorted(sw, bp[:-1], side="right") - 1, 0, len(t) - 1) for sw in switch]
     refs = [
-        model.applied_command((cmd[idx[0][i], 0], cmd[idx[1][i], 1], cmd[idx[2][i], 2])) for i in range(len(bp) - 1)
+        model.applied_command((cmd[idx[0][i], 0], cmd[idx[1][i], 1], cmd[idx[2][i], 2]))
+        for i in range(len(bp) - 1)
     ]
     out_at = set(np.searchsorted(bp, t_out).tolist())
     states = []
@@ -695,7 +733,9 @@ def steady_state(
 
 
 # ---------------------------------------------------------------------------------------------
-def sample_times(rng: np.random.Generator, secs: float, rate_hz: float = 2.0, jitter: float = 0.3) -> np.ndarray:
+def sample_times(
+    rng: np.random.Generator, secs: float, rate_hz: float = 2.0, jitter: float = 0.3
+) -> np.ndarray:
     """Sample times from 0 to at most ``secs``: nominal interval 1/rate_hz, each interval
     multiplied by 1 + U(-jitter, jitter)."""
     if not (rate_hz > 0 and 0 <= jitter < 1 and secs > 0):
@@ -823,8 +863,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     """The CLI: writes one record as CSV (exit 2 for bad arguments, 1 for I/O errors)."""
     p = argparse.ArgumentParser(
         prog="remus_truth.py",
-        description="REMUS 100 truth records (Fossen's equations, independent of auv-core) as FORMATS.md CSV. "
-        "Per-actuator options take INPUT=VALUE[,INPUT=VALUE]: n in rpm, fins in deg.",
+        description="REMUS 100 truth records (Fossen's equations, independent of auv-core) as "
+        "FORMATS.md CSV. Per-actuator options take INPUT=VALUE[,INPUT=VALUE]: n in rpm, fins in deg.",
     )
     p.add_argument("--seed", type=int, required=True, help="seed of the timing, manoeuvre and noise")
     p.add_argument("--secs", type=float, default=240.0, help="record length, s (default 240)")
@@ -834,8 +874,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     p.add_argument("--warmup", type=float, default=60.0, help="cruise before the log starts, s (default 60)")
     p.add_argument("--no-noise", action="store_true", help="noise-free states")
     p.add_argument("--truth", action="store_true", help="also write the noise-free true_* columns")
-    p.add_argument("--current", metavar="SPEED,TOWARDS_DEG", help="current: speed m/s, towards deg from north")
-    p.add_argument("--current-down", type=float, default=0.0, metavar="MPS", help="current's down component, m/s")
+    p.add_argument("--current", metavar="SPEED,TOWARDS_DEG", help="current, m/s and deg (towards, from north)")
+    p.add_argument("--current-down", type=float, default=0.0, metavar="MPS", help="current down, m/s")
     p.add_argument("--w-minus-b", type=float, default=0.0, metavar="N", help="net weight W - B, N")
     p.add_argument("--cb-x", type=float, default=0.0, metavar="M", help="CB x offset, m")
     p.add_argument("--bg", type=float, default=R_G[2], metavar="M", help="CG z = BG, m (default 0.02)")
@@ -922,7 +962,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except OSError as e:
         print(f"remus_truth.py: error: cannot write {a.output}: {e.strerror or e}", file=sys.stderr)
         return 1
-    print(f"remus_truth.py: wrote {len(df)} samples over {df['t'].iloc[-1]:.1f} s to {a.output}", file=sys.stderr)
+    secs = df["t"].iloc[-1]
+    print(f"remus_truth.py: wrote {len(df)} samples over {secs:.1f} s to {a.output}", file=sys.stderr)
     return 0
 
 

@@ -479,7 +479,8 @@ def test_rudder_stop_limits_the_deflection(x_cruise):
     b = turn(None, rudder=7 * DEG, x0=x_cruise)
     close(a["state"], b["state"], 1e-12, "12 deg against a 7 deg stop")
     assert np.max(np.abs(a["delta_r_actual"])) <= 7 * DEG + 1e-15
-    close(turn(stop, rudder=5 * DEG, x0=x_cruise)["state"], turn(None, rudder=5 * DEG, x0=x_cruise)["state"], 1e-14)
+    below = turn(stop, rudder=5 * DEG, x0=x_cruise)["state"]
+    close(below, turn(None, rudder=5 * DEG, x0=x_cruise)["state"], 1e-14, "5 deg")
     assert abs(turn(None, rudder=12 * DEG, x0=x_cruise)["r"][-1]) > 1.3 * abs(a["r"][-1])
 
 
@@ -500,8 +501,84 @@ def test_fin_asymmetry_scales_the_negative_side(x_cruise):
     """A rudder whose negative deflections act at 0.7: -8 deg turns as -5.6 deg does; +8 deg is
     unchanged."""
     asym = rt.Hidden(asymmetry={"delta_r": 0.7})
-    close(turn(asym, rudder=-8 * DEG, x0=x_cruise)["r"], turn(None, rudder=-5.6 * DEG, x0=x_cruise)["r"], 1e-12)
-    close(turn(asym, rudder=8 * DEG, x0=x_cruise)["state"], turn(None, rudder=8 * DEG, x0=x_cruise)["state"], 1e-14)
+    neg = turn(asym, rudder=-8 * DEG, x0=x_cruise)["state"][:, :12]  # the servo states differ
+    close(neg, turn(None, rudder=-5.6 * DEG, x0=x_cruise)["state"][:, :12], 1e-12, "-8 deg at 0.7")
+    pos = turn(asym, rudder=8 * DEG, x0=x_cruise)["state"]
+    close(pos, turn(None, rudder=8 * DEG, x0=x_cruise)["state"], 1e-14, "+8 deg")
+
+
+CHAIN_T = np.arange(0.0, 6.0 + 1e-9, 0.25)
+CHAIN_STEP = {"n": 200 / 60, "delta_r": 10 * DEG, "delta_s": -3 * DEG}  # step sizes at 1 s
+CHAIN_OFFSET = {"n": 20 / 60, "delta_r": 1.5 * DEG, "delta_s": -1.0 * DEG}
+
+
+def chain(hidden, name):
+    """Actuator states only (every force off: the lags do not depend on the motion): a step of
+    `name`'s command at t = 1 s from its cruise value, the other inputs held."""
+    cmd = np.tile([N_1300, 0.0, 0.0], (len(CHAIN_T), 1))
+    j = rt.INPUTS.index(name)
+    cmd[CHAIN_T >= 1.0, j] += CHAIN_STEP[name]
+    x0 = np.zeros(15)
+    x0[12] = N_1300
+    m = rt.Remus100(hidden, terms=ALL_OFF)
+    return rt.simulate(CHAIN_T, cmd, model=m, x0=x0, step=0.01)
+
+
+@pytest.mark.parametrize("name", rt.INPUTS)
+def test_each_actuator_effect_acts_on_its_own_actuator(name):
+    """Zero offset, dead time, stop and lag of each input change that input's actuation as
+    defined, and leave the other two alone."""
+    base = chain(None, name)
+    lag0 = rt.T_PROP if name == "n" else rt.T_FIN
+    start = N_1300 if name == "n" else 0.0
+    after = CHAIN_T >= 1.0
+    tau = CHAIN_T[after] - 1.0
+    # The nominal chain: first-order lag of the step.
+    # RK4 at 0.01 s on the 0.1 s fin lag: 2e-7 of the step.
+    lagged = start + CHAIN_STEP[name] * (1 - np.exp(-tau / lag0))
+    close(base[name + "_actual"][after], lagged, 1e-6, "nominal")
+    assert np.all(base[name + "_actual"][~after] == start)
+    off = CHAIN_OFFSET[name]
+    step = CHAIN_STEP[name]
+    cases = {
+        "offset": (rt.Hidden(offset={name: off}), base[name + "_actual"] + off),
+        "dead time": (rt.Hidden(dead_time_s={name: 0.5}),
+                      np.interp(CHAIN_T - 0.5, CHAIN_T, base[name + "_actual"])),
+        "lag": (rt.Hidden(lag_s={name: 0.6}),
+                np.where(CHAIN_T >= 1.0, start + step * (1 - np.exp(-(CHAIN_T - 1.0) / 0.6)), start)),
+    }  # fmt: skip
+    # A stop halfway up the step: the servo heads for the stop instead.
+    cases["stop"] = (
+        rt.Hidden(limit={name: abs(start + 0.5 * step)}),
+        np.where(CHAIN_T >= 1.0, start + 0.5 * step * (1 - np.exp(-(CHAIN_T - 1.0) / lag0)), start),
+    )
+    for what, (hid, expect) in cases.items():
+        got = chain(hid, name)
+        # The dead time moves the step onto a 0.25 s sample, so interpolation is exact there.
+        close(got[name + "_actual"], expect, 1e-6, f"{name} {what}")
+        for other in rt.INPUTS:
+            if other != name:
+                close(got[other + "_actual"], base[other + "_actual"], 0.0, f"{other} under {name} {what}")
+
+
+@pytest.mark.parametrize("name", ["delta_r", "delta_s"])
+def test_fin_asymmetry_acts_on_its_own_fin(name):
+    """Negative deflection of one fin at gain 0.7 gives the forces of 0.7 times the deflection,
+    with the other fin and positive deflections unchanged (the right-hand side at cruise)."""
+    j = 12 + rt.INPUTS.index(name)
+    s = [0.0] * 15
+    s[6], s[7], s[8], s[12] = 2.0, 0.1, 0.05, N_1300
+    asym = rt.Remus100(rt.Hidden(asymmetry={name: 0.7}))
+    nominal = rt.Remus100()
+    for d in (-0.1, 0.1):
+        a, b = list(s), list(s)
+        a[j], b[j] = d, d * (0.7 if d < 0 else 1.0)
+        fa, fb = np.array(asym.rhs(a, (0, 0, 0))[:12]), np.array(nominal.rhs(b, (0, 0, 0))[:12])
+        np.testing.assert_allclose(fa, fb, rtol=1e-13, atol=1e-15)
+    other = 12 + rt.INPUTS.index("delta_s" if name == "delta_r" else "delta_r")
+    a = list(s)
+    a[other] = -0.1
+    np.testing.assert_array_equal(asym.rhs(a, (0, 0, 0)), nominal.rhs(a, (0, 0, 0)))
 
 
 def test_reverse_thrust_asymmetry_scales_the_thrust():
