@@ -659,10 +659,11 @@ def simulate(
 
     ``commands`` is (len(t), 3): ``n`` (rev/s), ``delta_r``, ``delta_s`` (rad) logged at ``t``;
     the command logged at t[k] applies from t[k] to t[k + 1] (and the last one after t[-1]).
-    ``x0`` is the 15-element state at t[0] (default: at rest, actuators at rest). Returns
-    ``t`` and the state columns at ``t_out`` (default ``t``; it must lie within
-    [t[0], max(t_out)]), ``<input>_actual`` (the physical actuation: lag state plus offset) and
-    ``state`` (the 15-element states, one row per output time)."""
+    ``x0`` is the 15-element state at t[0] (default: at rest, actuators at rest). ``t_out``
+    (default ``t``) is increasing from t[0] on, and may run past t[-1]. Returns ``t`` (=
+    ``t_out``), the state columns, ``<input>_actual`` (the physical actuation: lag state plus
+    zero offset) and ``state`` (the 15-element states), one row per output time. Raises
+    ValueError for bad arguments, FloatingPointError if the state stops being finite."""
     model = model if model is not None else Remus100(hidden)
     t = np.asarray(t, dtype=float)
     cmd = np.asarray(commands, dtype=float)
