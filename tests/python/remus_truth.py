@@ -747,12 +747,25 @@ def sample_times(
     return t[t <= secs + 1e-9]
 
 
-def manoeuvre(rng: np.random.Generator, t: np.ndarray, *, straight_secs: float = 10.0) -> np.ndarray:
-    """Logged commands (len(t), 3) at the sample times: rudder steps of 4-12 deg held 15-30 s,
-    stern-plane steps of 0.5-3 deg held 15-30 s, propeller 1100-1500 rpm held 20-60 s (as in
-    issue 14), after ``straight_secs`` with the fins at zero. Signs alternate mostly (80 %), so
-    the vehicle turns both ways and its depth stays bounded."""
+def manoeuvre(
+    rng: np.random.Generator,
+    t: np.ndarray,
+    *,
+    straight_secs: float = 10.0,
+    rpm: Tuple[float, float] = (1100.0, 1500.0),
+    rudder_deg: Tuple[float, float] = (4.0, 12.0),
+    stern_deg: Tuple[float, float] = (0.5, 3.0),
+) -> np.ndarray:
+    """Logged commands (len(t), 3) at the sample times, as in issue 14: rudder steps of
+    ``rudder_deg`` (4-12 deg) held 15-30 s, stern-plane steps of ``stern_deg`` (0.5-3 deg)
+    held 15-30 s, the propeller at ``rpm`` (1100-1500 rpm, uniform) held 20-60 s, after
+    ``straight_secs`` with the fins at zero. Fin signs alternate mostly (80 %), so the vehicle
+    turns both ways and its depth stays bounded. The ranges change the values only, not the
+    random draws (same seed: same step times)."""
     secs = float(t[-1])
+    for name, (lo, hi) in (("rpm", rpm), ("rudder_deg", rudder_deg), ("stern_deg", stern_deg)):
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi):
+            raise ValueError(f"{name}: ({lo}, {hi}) is not a range LO <= HI")
 
     def steps(lo, hi, hold_lo, hold_hi, signed, start):
         times, values, tt, sign = [], [], start, 1.0 if rng.uniform() < 0.5 else -1.0
@@ -768,9 +781,9 @@ def manoeuvre(rng: np.random.Generator, t: np.ndarray, *, straight_secs: float =
     out = np.zeros((len(t), 3))
     for j, (lo, hi, h0, h1, signed, start, scale) in enumerate(
         [
-            (1100.0, 1500.0, 20.0, 60.0, False, 0.0, 1.0 / 60.0),
-            (4.0, 12.0, 15.0, 30.0, True, straight_secs, math.pi / 180.0),
-            (0.5, 3.0, 15.0, 30.0, True, straight_secs + rng.uniform(0.0, 10.0), math.pi / 180.0),
+            (*rpm, 20.0, 60.0, False, 0.0, 1.0 / 60.0),
+            (*rudder_deg, 15.0, 30.0, True, straight_secs, math.pi / 180.0),
+            (*stern_deg, 15.0, 30.0, True, straight_secs + rng.uniform(0.0, 10.0), math.pi / 180.0),
         ]
     ):
         times, values = steps(lo, hi, h0, h1, signed, start)
@@ -796,6 +809,11 @@ def record(
     warmup_secs: float = 60.0,
     wrap_heading: bool = True,
     truth: bool = False,
+    rpm: Tuple[float, float] = (1100.0, 1500.0),
+    rudder_deg: Tuple[float, float] = (4.0, 12.0),
+    stern_deg: Tuple[float, float] = (0.5, 3.0),
+    reverse_flow: str = "fossen",
+    w_minus_b_on: str = "buoyancy",
 ):
     """A logged REMUS 100 record as a pandas DataFrame with the columns of FORMATS.md
     (:data:`COLUMNS`): jittered sample times, the seeded manoeuvre of :func:`manoeuvre`, states
@@ -803,15 +821,16 @@ def record(
     default :data:`NOISE`; ``{}`` for none), the logged commands. The vehicle cruises at the
     first commands for ``warmup_secs`` before the log starts. With ``truth=True`` the noise-free
     states, the actuation ``<input>_actual`` and r without the gyro bias come along as
-    ``true_<column>`` columns."""
+    ``true_<column>`` columns. ``rpm``, ``rudder_deg``, ``stern_deg`` set the manoeuvre's
+    ranges; ``reverse_flow`` and ``w_minus_b_on`` the conventions of :class:`Remus100`."""
     import pandas as pd
 
     hidden = hidden if hidden is not None else Hidden()
-    model = Remus100(hidden)
+    model = Remus100(hidden, reverse_flow=reverse_flow, w_minus_b_on=w_minus_b_on)
     ss = np.random.SeedSequence(seed)
     r_time, r_man, r_noise = (np.random.default_rng(s) for s in ss.spawn(3))
     t = sample_times(r_time, secs, rate_hz, jitter)
-    cmd = manoeuvre(r_man, t)
+    cmd = manoeuvre(r_man, t, rpm=rpm, rudder_deg=rudder_deg, stern_deg=stern_deg)
     x0 = steady_state(cmd[0], model=model, secs=warmup_secs) if warmup_secs > 0 else None
     sim = simulate(t, cmd, model=model, x0=x0, step=step)
     noise = NOISE if noise is None else dict(noise)
@@ -857,6 +876,17 @@ def _per_input(text: str, flag: str, units: Mapping[str, float]) -> Dict[str, fl
     return out
 
 
+def _range(text: str, flag: str) -> Tuple[float, float]:
+    parts = text.split(",")
+    try:
+        lo, hi = (float(x) for x in parts)
+    except ValueError:
+        raise ValueError(f"{flag}: `{text}` is not two numbers LO,HI") from None
+    if not lo <= hi:
+        raise ValueError(f"{flag}: `{text}` has LO > HI")
+    return lo, hi
+
+
 ANGLE_UNITS = {"n": 1.0 / 60.0, "delta_r": math.pi / 180.0, "delta_s": math.pi / 180.0}
 
 
@@ -889,6 +919,13 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     p.add_argument("--gyro-bias", type=float, default=0.0, metavar="DEGPS", help="yaw-rate gyro bias, deg/s")
     p.add_argument("--munk", type=float, default=0.0, metavar="F", help="fraction of the dropped Munk terms")
     p.add_argument("--advance-speed", choices=("ground_speed", "water_speed"), default="ground_speed")
+    p.add_argument("--rpm", default="1100,1500", metavar="LO,HI", help="propeller command range, rpm")
+    p.add_argument("--rudder", default="4,12", metavar="LO,HI", help="rudder step magnitudes, deg")
+    p.add_argument("--stern", default="0.5,3", metavar="LO,HI", help="stern-plane step magnitudes, deg")
+    p.add_argument("--reverse-flow", choices=("fossen", "symmetric"), default="fossen",
+                   help="angle of attack for u_r < 0: Fossen's atan2 or auv's atan(w_r/|u_r|)")
+    p.add_argument("--w-minus-b-on", choices=("buoyancy", "weight"), default="buoyancy",
+                   help="W - B by changing B (default) or W (as the vehicle file's weight_n)")
     p.add_argument("-o", "--output", required=True, help="CSV file to write ('-' for stdout)")
     a = p.parse_args(argv)
     try:
@@ -939,6 +976,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             step=a.step,
             warmup_secs=a.warmup,
             truth=a.truth,
+            rpm=_range(a.rpm, "--rpm"),
+            rudder_deg=_range(a.rudder, "--rudder"),
+            stern_deg=_range(a.stern, "--stern"),
+            reverse_flow=a.reverse_flow,
+            w_minus_b_on=a.w_minus_b_on,
         )
     except (ValueError, argparse.ArgumentTypeError) as e:
         p.error(str(e))  # exit 2

@@ -10,7 +10,6 @@ states by about 1e-3).
 """
 
 import math
-import tomllib
 
 import numpy as np
 import pandas as pd
@@ -40,6 +39,7 @@ def close(a, b, rel, what=""):
 
 def test_derived_numbers_match_the_vehicle_file(root):
     """The coefficients derived here from Fossen's base numbers are the vehicle file's."""
+    tomllib = pytest.importorskip("tomllib")  # Python 3.11+
     veh = tomllib.loads((root / "vehicles" / "remus100.toml").read_text(encoding="utf-8"))
     m = rt.Remus100()
     assert veh["rho_kgpm3"] == rt.RHO and veh["g_mps2"] == rt.G
@@ -652,7 +652,7 @@ def test_cli_writes_a_csv_for_auv_diagnose(tmp_path):
     out = tmp_path / "train.csv"
     code = rt.main(["--seed", "3", "--secs", "20", "--step", "0.05", "--warmup", "10",
                     "--current", "0.3,120", "--offset", "delta_r=1.5", "--lag", "delta_s=0.3",
-                    "-o", str(out)])  # fmt: skip
+                    "--rudder", "6,14", "-o", str(out)])  # fmt: skip
     assert code == 0
     df = pd.read_csv(out)
     assert list(df.columns) == list(rt.COLUMNS)
@@ -660,7 +660,10 @@ def test_cli_writes_a_csv_for_auv_diagnose(tmp_path):
         3, 20.0, step=0.05, warmup_secs=10.0,
         hidden=rt.Hidden(current_mps=0.3, current_towards_rad=120 * DEG, offset={"delta_r": 1.5 * DEG},
                          lag_s={"delta_s": 0.3}),
+        rudder_deg=(6.0, 14.0),
     )  # fmt: skip
+    dr = np.abs(df["delta_r"][df["delta_r"] != 0]) / DEG
+    assert len(dr) > 0 and dr.min() >= 6.0 and dr.max() <= 14.0
     np.testing.assert_allclose(df.to_numpy(), again.to_numpy(), rtol=1e-15, atol=0)
 
 
@@ -672,6 +675,8 @@ def test_cli_writes_a_csv_for_auv_diagnose(tmp_path):
         (["--dead-time", "delta_r=-1"], "negative"),
         (["--munk", "2"], "munk"),
         (["--lag", "n=x"], "not a number"),
+        (["--rudder", "12,4"], "LO > HI"),
+        (["--rpm", "1100"], "LO,HI"),
     ],
 )
 def test_cli_rejects_bad_input_with_exit_2_and_writes_nothing(tmp_path, capsys, args, message):
