@@ -287,6 +287,17 @@ class Remus100:
     ``terms`` switches off parts of the equations (names in :data:`TERMS`), for physics checks.
     The state is ``x y z phi theta psi u v w p q r`` then the three actuator lag states
     ``n delta_r delta_s`` (rev/s, rad), 15 in all.
+
+    Two conventions where auv's vehicle file differs from the defaults (both physical
+    choices; docs/remus_truth.md measures the differences):
+
+    - ``reverse_flow``: ``"fossen"`` takes the hull's angle of attack atan2(w_r, u_r) into the
+      linear lift CL_alpha alpha (``forceLiftDrag``), so that |alpha| nears pi when u_r < 0;
+      ``"symmetric"`` takes the lift and drag coefficients at atan(w_r / |u_r|) (auv's), both
+      rotating the forces by atan2(w_r, u_r). The same for u_r > 0.
+    - ``w_minus_b_on``: ``"buoyancy"`` makes W - B by lowering B; ``"weight"`` by raising W (the
+      file's ``weight_n``), which also raises the restoring moments z_g W and the roll/pitch
+      damping 2 zeta sqrt(W BG M_ii).
     """
 
     def __init__(
