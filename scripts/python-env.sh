@@ -21,6 +21,7 @@ requirements=(
   "numpy>=1.22"
   "pandas>=1.5"
   "mcap==1.6.*"
+  "rosbags==0.11.*"
   "dask[distributed]>=2023.1"
   "matplotlib>=3.5"
   "scipy>=1.9"
@@ -45,7 +46,7 @@ fi
 src_stamp="$venv/.auv-sources"
 src_hash=$(
   {
-    find crates/auv-core crates/auv-ident crates/auv-py vehicles \
+    find crates/auv-core crates/auv-ident crates/auv-log crates/auv-py vehicles \
       -type f \( -name '*.rs' -o -name '*.toml' -o -name '*.py' -o -name '*.pyi' -o -name 'py.typed' \) \
       -not -path '*/target/*' -print0 | sort -z | xargs -0 sha256sum
     sha256sum Cargo.toml Cargo.lock

@@ -1093,3 +1093,91 @@ fn run<W: Wire>(ops: &[Op], w: &mut W, nums: &mut [f64], times: &mut [i64]) -> R
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cdr_le(body: &[u8]) -> Vec<u8> {
+        let mut v = vec![0, 1, 0, 0];
+        v.extend_from_slice(body);
+        v
+    }
+
+    #[test]
+    fn plan_reads_wanted_fields_and_skips_the_rest() {
+        let text = "string name\nfloat64[] xs\nPoint p\nint32 k\n================\nMSG: pkg/Point\nfloat32 x\nfloat64 y\n";
+        let def = Definition::parse("pkg/msg/T", text, Dialect::Ros2).unwrap();
+        let plan = def
+            .compile(&[("p.y".into(), Want::Number), ("xs[1]".into(), Want::Number)])
+            .unwrap();
+        // name "ab\0" (len 3), xs = [1.5, 2.5], p = (x 0.5f32, y -4.0), k = 7 (not decoded).
+        let mut b = Vec::new();
+        b.extend_from_slice(&3u32.to_le_bytes());
+        b.extend_from_slice(b"ab\0");
+        b.push(0); // pad to 4
+        b.extend_from_slice(&2u32.to_le_bytes());
+        b.extend_from_slice(&[0; 4]); // float64 elements align to 8
+        b.extend_from_slice(&1.5f64.to_le_bytes());
+        b.extend_from_slice(&2.5f64.to_le_bytes());
+        b.extend_from_slice(&0.5f32.to_le_bytes());
+        b.extend_from_slice(&[0; 4]); // pad to 8
+        b.extend_from_slice(&(-4.0f64).to_le_bytes());
+        let mut nums = [f64::NAN; 2];
+        let mut times = [0i64; 2];
+        plan.decode(&cdr_le(&b), &mut nums, &mut times).unwrap();
+        assert_eq!(nums, [-4.0, 2.5]);
+        // A sequence count beyond the message is an error, not an allocation.
+        let mut bad = b.clone();
+        bad[8..12].copy_from_slice(&u32::MAX.to_le_bytes());
+        assert!(plan.decode(&cdr_le(&bad), &mut nums, &mut times).is_err());
+        // Cut short: an error.
+        assert!(plan.decode(&cdr_le(&b[..20]), &mut nums, &mut times).is_err());
+    }
+
+    #[test]
+    fn ros1_time_and_header_resolve() {
+        let text = "Header header\nfloat64 data\n================\nMSG: std_msgs/Header\nuint32 seq\ntime stamp\nstring frame_id\n";
+        let def = Definition::parse("std_msgs/Stamped", text, Dialect::Ros1).unwrap();
+        let plan = def
+            .compile(&[("data".into(), Want::Number), ("header.stamp".into(), Want::Time)])
+            .unwrap();
+        let mut b = Vec::new();
+        b.extend_from_slice(&9u32.to_le_bytes());
+        b.extend_from_slice(&12u32.to_le_bytes());
+        b.extend_from_slice(&345u32.to_le_bytes());
+        b.extend_from_slice(&1u32.to_le_bytes());
+        b.push(b'x');
+        b.extend_from_slice(&0.25f64.to_le_bytes());
+        let mut nums = [f64::NAN; 2];
+        let mut times = [0i64; 2];
+        plan.decode(&b, &mut nums, &mut times).unwrap();
+        assert_eq!(nums[0], 0.25);
+        assert_eq!(times[1], 12_000_000_345);
+    }
+
+    #[test]
+    fn hostile_definitions_are_errors() {
+        // A type that contains itself: refused at compile time, not a stack overflow.
+        let text = "Node next\nfloat64 v\n================\nMSG: pkg/Node\nNode next\nfloat64 v\n";
+        let def = Definition::parse("pkg/Node", text, Dialect::Ros2).unwrap();
+        let e = def.compile(&[("v".into(), Want::Number)]).unwrap_err();
+        assert!(e.detail.contains("deeper"), "{}", e.detail);
+        // Types that double at each level (2^24 fields from 24 lines): refused by the budget.
+        let mut text = String::from("L0 a\nL0 b\nfloat64 v\n");
+        for i in 0..24 {
+            text.push_str(&format!("===\nMSG: pkg/L{i}\nL{} a\nL{} b\n", i + 1, i + 1));
+        }
+        text.push_str("===\nMSG: pkg/L24\nfloat64 x\n");
+        let def = Definition::parse("pkg/T", &text, Dialect::Ros2).unwrap();
+        let e = def.compile(&[("v".into(), Want::Number)]).unwrap_err();
+        assert!(e.detail.contains("expands"), "{}", e.detail);
+        // A lone quote as a default value (re_ros_msg 0.36.3 would slice it and panic).
+        assert!(Definition::parse("pkg/T", "string s \"\n", Dialect::Ros2).is_err());
+        assert!(Definition::parse("pkg/T", "string S='\n", Dialect::Ros2).is_err());
+        // An undefined type is named.
+        let def = Definition::parse("pkg/T", "Missing m\nfloat64 v\n", Dialect::Ros2).unwrap();
+        let e = def.compile(&[("v".into(), Want::Number)]).unwrap_err();
+        assert!(e.detail.contains("`Missing`"), "{}", e.detail);
+    }
+}

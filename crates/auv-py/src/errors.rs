@@ -112,3 +112,25 @@ pub fn ident_err(e: auv_ident::Error) -> PyErr {
         other => IdentificationError::new_err(other.to_string()),
     }
 }
+
+/// The Python exception for an error reading a vehicle log: `OSError` for I/O, else
+/// `DataError`; a map error names its line and column in `map_src`.
+pub fn log_err(e: auv_log::Error, map_src: &str) -> PyErr {
+    let mut msg = e.to_string();
+    if let Some((_, Some(span))) = e.map_location()
+        && !map_src.is_empty()
+    {
+        let (line, col) = auv_log::map::line_col(map_src, span.start);
+        msg.push_str(&format!(" (map line {line}, column {col})"));
+    }
+    if let auv_log::Error::MapToml(t) = &e
+        && let Some(span) = t.span()
+    {
+        let (line, col) = auv_log::map::line_col(map_src, span.start);
+        msg = format!("map line {line}, column {col}: {}", t.message().trim_end());
+    }
+    match e {
+        auv_log::Error::Io { .. } => pyo3::exceptions::PyOSError::new_err(msg),
+        _ => DataError::new_err(msg),
+    }
+}

@@ -10,6 +10,7 @@ use pyo3::prelude::*;
 mod errors;
 mod ident;
 mod linear;
+mod log;
 mod scenario;
 mod shipped;
 mod sweep;
@@ -27,5 +28,7 @@ fn _auv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(ident::identify_model, m)?)?;
     m.add_function(wrap_pyfunction!(ident::diagnose_model, m)?)?;
     m.add_function(wrap_pyfunction!(linear::linearize_vehicle, m)?)?;
+    m.add_function(wrap_pyfunction!(log::read_log, m)?)?;
+    m.add_function(wrap_pyfunction!(log::inspect_log, m)?)?;
     Ok(())
 }

@@ -50,6 +50,10 @@ pub struct Args {
     /// Only these candidate effects (comma separated FORMATS.md names; default all).
     #[arg(long, value_delimiter = ',')]
     pub effects: Vec<String>,
+    /// Read DATA (and --validate) as vehicle logs with this map file (docs/logs.md): each
+    /// argument is one experiment, its files joined by commas (`nav.csv,wrench.csv`).
+    #[arg(long)]
+    pub map: Option<PathBuf>,
     /// Rename a column: `--rename heading=psi` (repeatable).
     #[arg(long)]
     pub rename: Vec<String>,
@@ -85,8 +89,8 @@ pub fn execute(args: Args) -> CliResult {
                 .expected("COLUMN=UNIT with UNIT deg or rpm")
         })?;
     }
-    let data = read_all(&args.data, &csv)?;
-    let valid = read_all(&args.validate, &csv)?;
+    let data = read_all(&args.data, &csv, args.map.as_deref())?;
+    let valid = read_all(&args.validate, &csv, args.map.as_deref())?;
     let vehicle = crate::load::vehicle_model(&args.model, &args.params, &args.outputs)?;
     let mut opts = DiagnoseOptions {
         model: args.model.clone(),
@@ -136,7 +140,10 @@ pub fn execute(args: Args) -> CliResult {
     Ok(())
 }
 
-fn read_all(paths: &[PathBuf], opts: &CsvOptions) -> CliResult<Vec<Experiment>> {
+fn read_all(paths: &[PathBuf], opts: &CsvOptions, map: Option<&Path>) -> CliResult<Vec<Experiment>> {
+    if let Some(m) = map {
+        return crate::commands::log::experiments(paths, m);
+    }
     paths
         .iter()
         .map(|p| {

@@ -53,6 +53,10 @@ pub struct Args {
     /// Write an SVG plot of measured against simulated (validation data).
     #[arg(long)]
     pub plot: Option<PathBuf>,
+    /// Read DATA (and --validate) as vehicle logs with this map file (docs/logs.md): each
+    /// argument is one experiment, its files joined by commas (`nav.csv,wrench.csv`).
+    #[arg(long)]
+    pub map: Option<PathBuf>,
     /// Rename a column: `--rename heading=psi` (repeatable).
     #[arg(long)]
     pub rename: Vec<String>,
@@ -94,8 +98,8 @@ pub fn execute(args: Args) -> CliResult {
     if args.model == "drag" {
         return drag(&args);
     }
-    let data = read_all(&args.data, &opts)?;
-    let valid = read_all(&args.validate, &opts)?;
+    let data = read_all(&args.data, &opts, args.map.as_deref())?;
+    let valid = read_all(&args.validate, &opts, args.map.as_deref())?;
     let start = match args.start.as_str() {
         "auto" => Start::Auto,
         "hugin" => Start::Hugin,
@@ -185,7 +189,10 @@ fn list_files(files: &[PathBuf]) -> String {
         .join(", ")
 }
 
-fn read_all(paths: &[PathBuf], opts: &CsvOptions) -> CliResult<Vec<Experiment>> {
+fn read_all(paths: &[PathBuf], opts: &CsvOptions, map: Option<&Path>) -> CliResult<Vec<Experiment>> {
+    if let Some(m) = map {
+        return crate::commands::log::experiments(paths, m);
+    }
     paths
         .iter()
         .map(|p| {

@@ -33,4 +33,5 @@ commands! {
     Vehicles => vehicles,
     Ident => ident,
     Diagnose => diagnose,
+    Log => log,
 }

@@ -23,6 +23,7 @@ from auv._auv import (
 )
 from auv._ident import Diagnosis, Identification, diagnose, identify
 from auv._linear import Linearization, linearize
+from auv._log import inspect_log, read_log
 from auv._scenario import Scenario, load_scenario, simulate
 from auv._sweep import sweep
 from auv._vehicle import Vehicle, load_vehicle, shipped_vehicles
@@ -44,9 +45,11 @@ __all__ = [
     "__version__",
     "diagnose",
     "identify",
+    "inspect_log",
     "linearize",
     "load_scenario",
     "load_vehicle",
+    "read_log",
     "shipped_vehicles",
     "simulate",
     "sweep",

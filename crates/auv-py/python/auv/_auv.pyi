@@ -133,3 +133,10 @@ def linearize_vehicle(
     float,
     int,
 ]: ...
+
+def read_log(
+    paths: Sequence[str], map_text: Optional[str] = None, rate_hz: Optional[float] = None
+) -> Tuple[List[str], npt.NDArray[np.float64], npt.NDArray[np.float64], int, Dict[str, object]]: ...
+def inspect_log(
+    path: str, fields: bool = False
+) -> List[Tuple[str, str, str, int, Optional[int], Optional[int], List[Tuple[str, str]]]]: ...
