@@ -146,8 +146,9 @@ def python_reader(path: Path) -> None:
     print(f"python mcap reader: {len(cols['t'])} /odom, {len(cols['it'])} /imu, {len(cols['wt'])} /wrench messages")
 
 
-def timed(cmd: list[str]) -> tuple[float, float, str]:
-    """Wall seconds and peak RSS (MB) of `cmd` from /usr/bin/time -v."""
+def timed(cmd: list[str]) -> tuple[float, float, float]:
+    """Wall seconds, CPU seconds (user + system) and peak RSS (MB) of `cmd` from /usr/bin/time -v.
+    On a shared machine the CPU time is the stable measure; wall clock follows the load."""
     r = subprocess.run(["/usr/bin/time", "-v", *cmd], capture_output=True, text=True)
     if r.returncode != 0:
         sys.exit(f"{cmd} failed:\n{r.stdout}\n{r.stderr}")
@@ -155,7 +156,8 @@ def timed(cmd: list[str]) -> tuple[float, float, str]:
     parts = [float(x) for x in wall.split(":")]
     secs = sum(p * 60 ** i for i, p in enumerate(reversed(parts)))
     rss = int(re.search(r"Maximum resident set size \(kbytes\): (\d+)", r.stderr).group(1)) / 1024
-    return secs, rss, r.stdout
+    cpu = sum(float(re.search(rf"{k} time \(seconds\): (\S+)", r.stderr).group(1)) for k in ["User", "System"])
+    return secs, cpu, rss
 
 
 def measure(path: Path) -> None:
@@ -169,13 +171,13 @@ def measure(path: Path) -> None:
         subprocess.run(["cat", str(path)], stdout=subprocess.DEVNULL, check=True)
         rows = []
         for _ in range(2):
-            rows.append(("auv log convert", *timed([auv, "log", "convert", str(path), "--map", str(m), "-o", str(out)])[:2]))
+            rows.append(("auv log convert", *timed([auv, "log", "convert", str(path), "--map", str(m), "-o", str(out)])))
             rows.append(("python mcap + mcap-ros2-support",
-                         *timed([sys.executable, __file__, "python-reader", str(path)])[:2]))
-        print(f"{path}: {size / 1e9:.3f} GB")
-        print(f"{'reader':<34} {'wall s':>8} {'MB/s':>8} {'peak RSS MB':>12}")
-        for name, secs, rss in rows:
-            print(f"{name:<34} {secs:8.2f} {size / 1e6 / secs:8.1f} {rss:12.1f}")
+                         *timed([sys.executable, __file__, "python-reader", str(path)])))
+        print(f"{path}: {size / 1e9:.3f} GB; load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+        print(f"{'reader':<34} {'wall s':>8} {'CPU s':>8} {'MB/CPU s':>9} {'peak RSS MB':>12}")
+        for name, secs, cpu, rss in rows:
+            print(f"{name:<34} {secs:8.2f} {cpu:8.2f} {size / 1e6 / cpu:9.0f} {rss:12.1f}")
         csv_rows = sum(1 for _ in open(out)) - 1
         print(f"auv wrote {csv_rows} rows")
 

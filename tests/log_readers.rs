@@ -100,7 +100,10 @@ fn ros2_mcap_and_ros1_bag_give_the_sname_signals() {
         // /odom stamps from 0.1 s to 2.0 s are the rows.
         let ts = abs_t(&t);
         assert_eq!(ts.len(), 20, "{file}");
-        assert!(close(ts[0], 0.1, 1e-12) && close(ts[19], 2.0, 1e-12), "{file}: {ts:?}");
+        assert!(
+            close(ts[0], 0.1, 1e-12) && close(ts[19], 2.0, 1e-12),
+            "{file}: {ts:?}"
+        );
         for (k, &s) in ts.iter().enumerate() {
             let chk = |name: &str, want: f64| {
                 let got = col(&t, name)[k];
@@ -187,7 +190,11 @@ frame = "enu"
     for file in ["sensors.mcap", "sensors.bag"] {
         let t = run(&[file], map).unwrap();
         let r = &t.report.topics[0];
-        assert_eq!((r.messages, r.out_of_order, r.duplicates), (12, 1, 1), "{file}");
+        assert_eq!(
+            (r.messages, r.out_of_order, r.duplicates),
+            (12, 1, 1),
+            "{file}"
+        );
         assert_eq!(t.t_secs.len(), 11);
         for (k, x) in col(&t, "x").iter().enumerate() {
             let s = 0.2 * k as f64;
@@ -213,13 +220,28 @@ field = "twist.linear"
 frame = "enu"
 "#;
     let t = run(&["sensors.mcap"], map).unwrap();
-    assert_eq!(t.t_secs.len(), 11, "the span of /twist (5 Hz) ends at 2.0 s");
+    assert_eq!(
+        t.t_secs.len(),
+        11,
+        "the span of /twist (5 Hz) ends at 2.0 s"
+    );
     for k in 0..t.t_secs.len() {
         let s = abs_t(&t)[k];
         // NED velocity of ENU (0.5, 1.5, -0.1), in the body by R^T with R = Rz Ry Rx of the
         // SNAME angles (written out here, independently of the crate's frames module).
-        let (phi, th, psi) = (0.1 * s.sin(), -(0.05 + 0.02 * s), FRAC_PI_2 - (3.0 + 1.2 * s));
-        let (sf, cf, st, ct, sp, cp) = (phi.sin(), phi.cos(), th.sin(), th.cos(), psi.sin(), psi.cos());
+        let (phi, th, psi) = (
+            0.1 * s.sin(),
+            -(0.05 + 0.02 * s),
+            FRAC_PI_2 - (3.0 + 1.2 * s),
+        );
+        let (sf, cf, st, ct, sp, cp) = (
+            phi.sin(),
+            phi.cos(),
+            th.sin(),
+            th.cos(),
+            psi.sin(),
+            psi.cos(),
+        );
         let r = [
             [cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st],
             [sp * ct, cp * cf + sf * st * sp, -cp * sf + st * sp * cf],
@@ -260,7 +282,10 @@ field = "wrench.torque.z"
 "#;
     let t = run(&["nav.csv", "wrench.csv"], map).unwrap();
     let nav = &t.report.topics[0];
-    assert_eq!((nav.messages, nav.duplicates, nav.stamps.as_str()), (12, 1, "header stamps"));
+    assert_eq!(
+        (nav.messages, nav.duplicates, nav.stamps.as_str()),
+        (12, 1, "header stamps")
+    );
     let jitter_ms = [0, 3, -2, 0, 4, 1, -3, 0, 2, 0, 0];
     assert_eq!(t.t_secs.len(), 11);
     for (k, &j) in jitter_ms.iter().enumerate() {
@@ -268,7 +293,11 @@ field = "wrench.torque.z"
         assert!(close(abs_t(&t)[k], s, 1e-12));
         assert!(close(col(&t, "x")[k], 1.0 + s, 1e-12));
         // 170 deg + 40 deg/s, wrapped to (-180, 180] in the export, unwrapped here.
-        assert!(close(col(&t, "psi")[k], (170.0 + 40.0 * s).to_radians(), 1e-12));
+        assert!(close(
+            col(&t, "psi")[k],
+            (170.0 + 40.0 * s).to_radians(),
+            1e-12
+        ));
         assert!(close(col(&t, "u")[k], 1.0, 1e-15));
         // The wrench at 100 Hz, held: the last sample at or before the row.
         let i = (s * 100.0 + 1e-9).floor();
@@ -299,7 +328,11 @@ density_kg_m3 = 1025.0
             // Pa read as kPa: 1000 x the pressure, the surface subtracted in Pa.
             let p = 101325.0 + 1025.0 * 9.80665 * (3.0 + 0.1 * s);
             let want = (1000.0 * p - 101325.0) / (1025.0 * 9.80665);
-            assert!((d[k] - want).abs() <= 1e-9 * want, "t={s}: {} vs {want}", d[k]);
+            assert!(
+                (d[k] - want).abs() <= 1e-9 * want,
+                "t={s}: {} vs {want}",
+                d[k]
+            );
         }
     }
     assert_eq!(t.report.topics[0].gaps, 1);
@@ -327,7 +360,10 @@ fn a_map_naming_a_missing_topic_or_field_says_which() {
         "[position]\ntopic = \"/odom\"\nfield = \"pose.pose.positon\"\nframe = \"enu\"\n",
     )
     .unwrap_err();
-    let Error::MissingField { key, known, detail, .. } = &e else {
+    let Error::MissingField {
+        key, known, detail, ..
+    } = &e
+    else {
         panic!("{e:?}")
     };
     assert_eq!(key, "position.field");
@@ -429,17 +465,33 @@ fn inspect_lists_topics_types_counts_and_fields() {
     let odom = info.topics.iter().find(|t| t.topic == "/odom").unwrap();
     assert_eq!(odom.schema, "nav_msgs/msg/Odometry");
     assert_eq!((odom.encoding.as_str(), odom.count), ("cdr", 21));
-    assert_eq!(odom.span_ns, Some((T0_NS + 7_000_000, T0_NS + 2_007_000_000)));
-    assert!(odom
-        .fields
-        .iter()
-        .any(|(p, ty)| p == "pose.pose.orientation.w" && ty == "float64"));
+    assert_eq!(
+        odom.span_ns,
+        Some((T0_NS + 7_000_000, T0_NS + 2_007_000_000))
+    );
+    assert!(
+        odom.fields
+            .iter()
+            .any(|(p, ty)| p == "pose.pose.orientation.w" && ty == "float64")
+    );
     assert!(odom.fields.iter().any(|(p, _)| p == "header.stamp"));
     let bag = auv_log::inspect_file(&fixture("sensors.bag"), true).unwrap();
     let imu = bag.topics.iter().find(|t| t.topic == "/imu").unwrap();
     assert_eq!((imu.schema.as_str(), imu.count), ("sensor_msgs/Imu", 41));
-    assert!(imu.fields.iter().any(|(p, ty)| p == "header.stamp" && ty == "time"));
-    for t in ["/odom", "/pose", "/twist", "/wrench", "/imu", "/pressure", "/rpm"] {
+    assert!(
+        imu.fields
+            .iter()
+            .any(|(p, ty)| p == "header.stamp" && ty == "time")
+    );
+    for t in [
+        "/odom",
+        "/pose",
+        "/twist",
+        "/wrench",
+        "/imu",
+        "/pressure",
+        "/rpm",
+    ] {
         assert!(info.topics.iter().any(|x| x.topic == t), "{t}");
         assert!(bag.topics.iter().any(|x| x.topic == t), "{t}");
     }

@@ -48,9 +48,15 @@ fn inspect_lists_topics_with_types_counts_and_rates() {
         .lines()
         .find(|l| l.contains("/odom"))
         .unwrap_or_else(|| panic!("{out}"));
-    assert!(line.contains("nav_msgs/msg/Odometry") && line.contains(" 21 "), "{line}");
+    assert!(
+        line.contains("nav_msgs/msg/Odometry") && line.contains(" 21 "),
+        "{line}"
+    );
     assert!(line.contains("10.00"), "10 Hz: {line}");
-    let o = run_in(dir.path(), &["log", "inspect", "--fields", f.to_str().unwrap()]);
+    let o = run_in(
+        dir.path(),
+        &["log", "inspect", "--fields", f.to_str().unwrap()],
+    );
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(out.contains("pose.pose.orientation.w  (float64)"), "{out}");
 }
@@ -62,11 +68,22 @@ fn convert_writes_the_formats_csv() {
     let f = fixture("sensors.mcap");
     let o = run_in(
         dir.path(),
-        &["log", "convert", f.to_str().unwrap(), "--map", "map.toml", "-o", "out.csv"],
+        &[
+            "log",
+            "convert",
+            f.to_str().unwrap(),
+            "--map",
+            "map.toml",
+            "-o",
+            "out.csv",
+        ],
     );
     assert!(o.status.success(), "{}", stderr(&o));
     let out = String::from_utf8_lossy(&o.stdout);
-    assert!(out.contains("/rpm: 17 messages, log times (no header stamp)"), "{out}");
+    assert!(
+        out.contains("/rpm: 17 messages, log times (no header stamp)"),
+        "{out}"
+    );
     let t = Table::read(&dir.path().join("out.csv"));
     assert_eq!(t.names, ["t", "x", "y", "z", "phi", "theta", "psi", "n"]);
     // Rows from 0.1 s (the first /rpm log time, 3 ms, starts the span) to 2.0 s; t from 0.
@@ -81,7 +98,10 @@ fn expect_bad(dir: &Path, args: &[&str], needle: &str) {
     let o = run_in(dir, args);
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
-    assert!(err.contains(needle), "{args:?}: expected `{needle}` in\n{err}");
+    assert!(
+        err.contains(needle),
+        "{args:?}: expected `{needle}` in\n{err}"
+    );
     let left: Vec<String> = common::files(dir)
         .into_iter()
         .filter(|f| f.contains("out"))
@@ -99,11 +119,17 @@ fn bad_logs_and_maps_exit_2_and_write_nothing() {
     std::fs::write(d.join("cut.mcap"), &bytes[..bytes.len() / 2]).unwrap();
     expect_bad(
         d,
-        &["log", "convert", "cut.mcap", "--map", "map.toml", "-o", "out.csv"],
+        &[
+            "log", "convert", "cut.mcap", "--map", "map.toml", "-o", "out.csv",
+        ],
         "truncated",
     );
     // A map naming a topic the log does not have: the map's line and column, and a hint.
-    write(d, "typo.toml", &MAP.replace("topic = \"/rpm\"", "topic = \"/rmp\""));
+    write(
+        d,
+        "typo.toml",
+        &MAP.replace("topic = \"/rpm\"", "topic = \"/rmp\""),
+    );
     let f = fixture("sensors.mcap");
     let f = f.to_str().unwrap();
     expect_bad(
@@ -111,22 +137,39 @@ fn bad_logs_and_maps_exit_2_and_write_nothing() {
         &["log", "convert", f, "--map", "typo.toml", "-o", "out.csv"],
         "no log has topic `/rmp`",
     );
-    let o = run_in(d, &["log", "convert", f, "--map", "typo.toml", "-o", "out.csv"]);
+    let o = run_in(
+        d,
+        &["log", "convert", f, "--map", "typo.toml", "-o", "out.csv"],
+    );
     let err = stderr(&o);
     assert!(err.contains("typo.toml:15:9"), "{err}");
     assert!(err.contains("did you mean `/rpm`?"), "{err}");
     // A field the message does not have, with the fields it has.
-    write(d, "field.toml", &MAP.replace("pose.pose.position", "pose.pose.positon"));
+    write(
+        d,
+        "field.toml",
+        &MAP.replace("pose.pose.position", "pose.pose.positon"),
+    );
     expect_bad(
         d,
         &["log", "convert", f, "--map", "field.toml", "-o", "out.csv"],
         "has no field `pose.pose.positon`",
     );
-    let o = run_in(d, &["log", "convert", f, "--map", "field.toml", "-o", "out.csv"]);
+    let o = run_in(
+        d,
+        &["log", "convert", f, "--map", "field.toml", "-o", "out.csv"],
+    );
     let err = stderr(&o);
-    assert!(err.contains("field.toml:6:9") && err.contains("did you mean `position`?"), "{err}");
+    assert!(
+        err.contains("field.toml:6:9") && err.contains("did you mean `position`?"),
+        "{err}"
+    );
     // An unknown key of the map.
-    write(d, "key.toml", &MAP.replace("frame = \"enu\"", "frme = \"enu\""));
+    write(
+        d,
+        "key.toml",
+        &MAP.replace("frame = \"enu\"", "frme = \"enu\""),
+    );
     expect_bad(
         d,
         &["log", "convert", f, "--map", "key.toml", "-o", "out.csv"],
@@ -135,28 +178,69 @@ fn bad_logs_and_maps_exit_2_and_write_nothing() {
     // Schemas this reader cannot use: a protobuf channel, and a ROS 2 definition that uses a
     // type it does not define.
     unknown_schema_mcap(&d.join("proto.mcap"), "protobuf", "protobuf", b"\x0a\x00");
-    unknown_schema_mcap(&d.join("undef.mcap"), "ros2msg", "cdr", b"geometry_msgs/Point p\nfloat64 data\n");
-    write(d, "one.toml", "[columns.n]\ntopic = \"/rpm\"\nfield = \"data\"\n");
+    unknown_schema_mcap(
+        &d.join("undef.mcap"),
+        "ros2msg",
+        "cdr",
+        b"geometry_msgs/Point p\nfloat64 data\n",
+    );
+    write(
+        d,
+        "one.toml",
+        "[columns.n]\ntopic = \"/rpm\"\nfield = \"data\"\n",
+    );
     expect_bad(
         d,
-        &["log", "convert", "proto.mcap", "--map", "one.toml", "-o", "out.csv"],
+        &[
+            "log",
+            "convert",
+            "proto.mcap",
+            "--map",
+            "one.toml",
+            "-o",
+            "out.csv",
+        ],
         "schema encoding `protobuf`",
     );
     expect_bad(
         d,
-        &["log", "convert", "undef.mcap", "--map", "one.toml", "-o", "out.csv"],
+        &[
+            "log",
+            "convert",
+            "undef.mcap",
+            "--map",
+            "one.toml",
+            "-o",
+            "out.csv",
+        ],
         "uses type `geometry_msgs/Point`, which the log's message definition does not define",
     );
     // Not a log at all, and a missing file.
     write(d, "notes.bin", "\u{1}\u{2}\u{3}");
     expect_bad(
         d,
-        &["log", "convert", "notes.bin", "--map", "map.toml", "-o", "out.csv"],
+        &[
+            "log",
+            "convert",
+            "notes.bin",
+            "--map",
+            "map.toml",
+            "-o",
+            "out.csv",
+        ],
         "not a vehicle log",
     );
     expect_bad(
         d,
-        &["log", "convert", "nope.mcap", "--map", "map.toml", "-o", "out.csv"],
+        &[
+            "log",
+            "convert",
+            "nope.mcap",
+            "--map",
+            "map.toml",
+            "-o",
+            "out.csv",
+        ],
         "no such file",
     );
 }
@@ -165,7 +249,9 @@ fn bad_logs_and_maps_exit_2_and_write_nothing() {
 fn unknown_schema_mcap(path: &Path, schema_encoding: &str, message_encoding: &str, schema: &[u8]) {
     let f = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
     let mut w = mcap::Writer::new(f).unwrap();
-    let s = w.add_schema("test/msg/Odd", schema_encoding, schema).unwrap();
+    let s = w
+        .add_schema("test/msg/Odd", schema_encoding, schema)
+        .unwrap();
     let c = w
         .add_channel(s, "/rpm", message_encoding, &Default::default())
         .unwrap();
@@ -205,7 +291,12 @@ fn auv_mcap_converts_back_to_its_csv() {
         let tol = if n == "t" { 1e-9 } else { 1e-12 };
         for k in 0..a.rows {
             let scale = x[k].abs().max(1.0);
-            assert!((x[k] - y[k]).abs() <= tol * scale, "{n}[{k}]: {} vs {}", x[k], y[k]);
+            assert!(
+                (x[k] - y[k]).abs() <= tol * scale,
+                "{n}[{k}]: {} vs {}",
+                x[k],
+                y[k]
+            );
         }
     }
     // `auv ident` reads the same log with a map: the same fit as from the CSV.
@@ -223,7 +314,9 @@ fn auv_mcap_converts_back_to_its_csv() {
             serde_json::from_str(&std::fs::read_to_string(d.join("r.json")).unwrap()).unwrap();
         j["params"]["a22"].as_f64().unwrap()
     };
-    let from_csv = fit(&["ident", "run.csv", "--model", "steering", "--json", "r.json"]);
+    let from_csv = fit(&[
+        "ident", "run.csv", "--model", "steering", "--json", "r.json",
+    ]);
     let from_log = fit(&[
         "ident", "run.mcap", "--map", "m.toml", "--model", "steering", "--json", "r.json",
     ]);

@@ -62,6 +62,9 @@ pub struct TopicReport {
     pub span_ns: (i64, i64),
 }
 
+/// Most rows a rate may make (a guard against stamps that span centuries).
+const MAX_ROWS: i64 = 50_000_000;
+
 /// A column computed from one topic's samples (on its own stamps).
 struct Derived {
     name: String,
@@ -620,11 +623,17 @@ fn finish(b: &Builder, col: Collector, opts: &Options) -> Result<Table> {
                     expected: Some("a rate in Hz below 1e9".into()),
                 });
             }
-            let n = ((end - start) / dt) as usize + 1;
-            (
-                (0..n as i64).map(|k| start + k * dt).collect(),
-                format!("{hz} Hz"),
-            )
+            let span = end.checked_sub(start).unwrap_or(i64::MAX);
+            let n = span / dt + 1;
+            if n > MAX_ROWS {
+                return Err(Error::NoOverlap {
+                    detail: format!(
+                        "{hz} Hz over {:.0} s is {n} rows, more than {MAX_ROWS}",
+                        ns_to_secs(span)
+                    ),
+                });
+            }
+            ((0..n).map(|k| start + k * dt).collect(), format!("{hz} Hz"))
         }
         None => {
             let topic = map
@@ -651,6 +660,11 @@ fn finish(b: &Builder, col: Collector, opts: &Options) -> Result<Table> {
             (rows, format!("{topic} stamps{how}"))
         }
     };
+    if rows.is_empty() {
+        return Err(Error::NoOverlap {
+            detail: format!("no row of the time base ({base}) falls in the common span"),
+        });
+    }
     let mut names: Vec<String> = Vec::new();
     let mut columns: Vec<Vec<f64>> = Vec::new();
     for d in &derived {
@@ -715,7 +729,10 @@ fn finish(b: &Builder, col: Collector, opts: &Options) -> Result<Table> {
         Some("absolute") => 0,
         _ => rows.first().copied().unwrap_or(0),
     };
-    let t_secs = rows.iter().map(|&t| ns_to_secs(t - t0)).collect();
+    let t_secs = rows
+        .iter()
+        .map(|&t| ns_to_secs(t.saturating_sub(t0)))
+        .collect();
     Ok(Table {
         names,
         t_secs,

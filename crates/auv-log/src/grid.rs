@@ -52,7 +52,7 @@ impl Samples {
 
 /// The median interval of sorted stamps, ns (`None` below two samples).
 pub fn median_interval(t: &[i64]) -> Option<i64> {
-    let mut d: Vec<i64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+    let mut d: Vec<i64> = t.windows(2).map(|w| w[1].saturating_sub(w[0])).collect();
     if d.is_empty() {
         return None;
     }
@@ -63,7 +63,9 @@ pub fn median_interval(t: &[i64]) -> Option<i64> {
 
 /// Number of intervals of sorted stamps `t` longer than `gap_ns`.
 pub fn count_gaps(t: &[i64], gap_ns: i64) -> usize {
-    t.windows(2).filter(|w| w[1] - w[0] > gap_ns).count()
+    t.windows(2)
+        .filter(|w| w[1].saturating_sub(w[0]) > gap_ns)
+        .count()
 }
 
 /// Linear interpolation of `(t, y)` (sorted, distinct stamps) at sorted `rows`: a row on a
@@ -78,7 +80,7 @@ pub fn interpolate(t: &[i64], y: &[f64], rows: &[i64], gap_ns: i64) -> Vec<f64> 
         }
         let v = match (t.get(i), t.get(i + 1)) {
             (Some(&t0), _) if t0 == tq => y[i],
-            (Some(&t0), Some(&t1)) if t0 < tq && tq < t1 && t1 - t0 <= gap_ns => {
+            (Some(&t0), Some(&t1)) if t0 < tq && tq < t1 && t1.saturating_sub(t0) <= gap_ns => {
                 let w = (tq - t0) as f64 / (t1 - t0) as f64;
                 y[i] + w * (y[i + 1] - y[i])
             }
@@ -99,7 +101,7 @@ pub fn hold(t: &[i64], y: &[f64], rows: &[i64], gap_ns: i64) -> Vec<f64> {
             i += 1;
         }
         let v = match t.get(i) {
-            Some(&t0) if t0 <= tq && tq - t0 <= gap_ns => y[i],
+            Some(&t0) if t0 <= tq && tq.saturating_sub(t0) <= gap_ns => y[i],
             _ => f64::NAN,
         };
         out.push(v);

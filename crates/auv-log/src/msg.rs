@@ -568,6 +568,14 @@ impl Compiler<'_> {
                             picks.push((w.segs[*k].index.unwrap_or(0), self.store_of(w, b)));
                         }
                         picks.sort_by_key(|p| p.0);
+                        if picks.windows(2).any(|w| w[0].0 == w[1].0) {
+                            return Err(PathError {
+                                want: slot0,
+                                detail: "maps one array element twice (as a number and as a stamp)"
+                                    .into(),
+                                known: Vec::new(),
+                            });
+                        }
                         ops.push(match prim_of(b) {
                             Some(prim) => Op::PrimArray { prim, fixed, picks },
                             None => match b {
@@ -1041,7 +1049,7 @@ fn run<W: Wire>(ops: &[Op], w: &mut W, nums: &mut [f64], times: &mut [i64]) -> R
                             "the array has {n} elements, the map wants element {i}"
                         ));
                     }
-                    w.skip_prims(*prim, i - at)?;
+                    w.skip_prims(*prim, i.saturating_sub(at))?;
                     if matches!(store, Store::Num(_)) {
                         let v = w.prim(*prim)?;
                         put(*store, v, 0, nums, times);
@@ -1132,7 +1140,10 @@ mod tests {
         bad[8..12].copy_from_slice(&u32::MAX.to_le_bytes());
         assert!(plan.decode(&cdr_le(&bad), &mut nums, &mut times).is_err());
         // Cut short: an error.
-        assert!(plan.decode(&cdr_le(&b[..20]), &mut nums, &mut times).is_err());
+        assert!(
+            plan.decode(&cdr_le(&b[..20]), &mut nums, &mut times)
+                .is_err()
+        );
     }
 
     #[test]
@@ -1140,7 +1151,10 @@ mod tests {
         let text = "Header header\nfloat64 data\n================\nMSG: std_msgs/Header\nuint32 seq\ntime stamp\nstring frame_id\n";
         let def = Definition::parse("std_msgs/Stamped", text, Dialect::Ros1).unwrap();
         let plan = def
-            .compile(&[("data".into(), Want::Number), ("header.stamp".into(), Want::Time)])
+            .compile(&[
+                ("data".into(), Want::Number),
+                ("header.stamp".into(), Want::Time),
+            ])
             .unwrap();
         let mut b = Vec::new();
         b.extend_from_slice(&9u32.to_le_bytes());

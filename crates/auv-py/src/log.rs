@@ -94,7 +94,17 @@ pub fn inspect_log(
     py: Python<'_>,
     path: String,
     fields: bool,
-) -> PyResult<Vec<(String, String, String, u64, Option<i64>, Option<i64>, Vec<(String, String)>)>> {
+) -> PyResult<
+    Vec<(
+        String,
+        String,
+        String,
+        u64,
+        Option<i64>,
+        Option<i64>,
+        Vec<(String, String)>,
+    )>,
+> {
     let lp = auv_log::LogPath::parse(&path);
     let infos = py
         .detach(|| auv_log::inspect(&lp, fields))

@@ -371,9 +371,14 @@ pub fn log_error(e: LogError, map: Option<&Source>) -> CliError {
                 | LogError::Io { file, .. } => file.clone(),
                 _ => PathBuf::new(),
             };
-            let msg = other.to_string();
-            let prefix = format!("{}: ", file.display());
-            let msg = msg.strip_prefix(&prefix).unwrap_or(&msg).to_string();
+            let msg = match &other {
+                LogError::BadCsv { line, detail, .. } => format!("line {line}: {detail}"),
+                _ => {
+                    let msg = other.to_string();
+                    let prefix = format!("{}: ", file.display());
+                    msg.strip_prefix(&prefix).unwrap_or(&msg).to_string()
+                }
+            };
             let mut d = Diagnostic::new(file, msg);
             if let LogError::UnsupportedEncoding { .. } = other {
                 d = d.expected("ros2msg schemas with cdr messages, ros1msg with ros1, or json");
