@@ -281,7 +281,7 @@ topic = "wrench"
 field = "wrench.torque.z"
 "#;
     let t = run(&["nav.csv", "wrench.csv"], map).unwrap();
-    let nav = &t.report.topics[0];
+    let nav = t.report.topics.iter().find(|r| r.topic == "nav").unwrap();
     assert_eq!(
         (nav.messages, nav.duplicates, nav.stamps.as_str()),
         (12, 1, "header stamps")

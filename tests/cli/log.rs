@@ -128,14 +128,14 @@ fn bad_logs_and_maps_exit_2_and_write_nothing() {
     write(
         d,
         "typo.toml",
-        &MAP.replace("topic = \"/rpm\"", "topic = \"/rmp\""),
+        &MAP.replace("topic = \"/rpm\"", "topic = \"/rpn\""),
     );
     let f = fixture("sensors.mcap");
     let f = f.to_str().unwrap();
     expect_bad(
         d,
         &["log", "convert", f, "--map", "typo.toml", "-o", "out.csv"],
-        "no log has topic `/rmp`",
+        "no log has topic `/rpn`",
     );
     let o = run_in(
         d,

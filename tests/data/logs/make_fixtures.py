@@ -21,7 +21,7 @@ Signals (t in s from T0; ROS REP 103 frames: world ENU, body FLU):
   pressure       101325 + 1025 * 9.80665 * (3 + 0.1 t) Pa   (a gap from 0.75 s to 1.5 s)
   /rpm           1200 + 100 t  (std_msgs/Float64, no header)
 Header stamps are T0 + k dt; log times are 7 ms later (3 ms for /rpm, which has no header).
-/pose has one duplicate stamp and one message written out of order.
+/pose has one duplicate stamp and one message logged after its successor (stamp 0.6 s at 0.809 s).
 """
 
 from __future__ import annotations
@@ -102,7 +102,9 @@ def messages(ts, ros1=False):
         t = 0.2 * k
         ns = T0_NS + k * 200_000_000
         m = g["geometry_msgs/msg/PoseStamped"](header=header(ts, ns, "odom", ros1), pose=pose_at(t))
-        out.append(("/pose", "geometry_msgs/msg/PoseStamped", ns + LATENCY_NS, m))
+        # The stamp-3 message arrives after the stamp-4 one (out of order by header stamp).
+        log_ns = ns + LATENCY_NS + (202_000_000 if k == 3 else 0)
+        out.append(("/pose", "geometry_msgs/msg/PoseStamped", log_ns, m))
     for k in range(11):  # /twist (world ENU), 5 Hz
         ns = T0_NS + k * 200_000_000
         m = g["geometry_msgs/msg/TwistStamped"](

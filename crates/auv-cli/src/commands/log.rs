@@ -349,8 +349,13 @@ pub fn log_error(e: LogError, map: Option<&Source>) -> CliError {
             let k: Vec<&str> = known.iter().map(String::as_str).collect();
             if !k.is_empty() {
                 d = d.expected(format!("one of {}", list(&k)));
-                let last = field.rsplit('.').next().unwrap_or(&field);
-                if let Some(s) = did_you_mean(last, k.iter().copied()) {
+                // The segment of the path that is not among the fields there.
+                let hint = field
+                    .split('.')
+                    .map(|seg| seg.split('[').next().unwrap_or(seg))
+                    .filter(|seg| !k.contains(seg))
+                    .find_map(|seg| did_you_mean(seg, k.iter().copied()));
+                if let Some(s) = hint {
                     d = d.help(format!("did you mean `{s}`?"));
                 }
             }
