@@ -222,8 +222,8 @@ frame = "enu"
     let t = run(&["sensors.mcap"], map).unwrap();
     assert_eq!(
         t.t_secs.len(),
-        11,
-        "the span of /twist (5 Hz) ends at 2.0 s"
+        21,
+        "the /odom stamps over the span of /twist (0 to 2 s)"
     );
     for k in 0..t.t_secs.len() {
         let s = abs_t(&t)[k];

@@ -73,8 +73,9 @@ NED_FROM_ENU = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
 FLU_FROM_FRD = np.diag([1.0, -1.0, -1.0])
 
 
-def rep103_bag(sim, path):
-    """The simulation as a ROS 2 bag (MCAP): /odom in ENU/FLU, commands at 10 Hz."""
+def rep103_bag(sim, path, cmd_every=5):
+    """The simulation as a ROS 2 bag (MCAP): /odom in ENU/FLU, commands every `cmd_every` rows
+    (10 Hz for 50 Hz output)."""
     ts = get_typestore(Stores.ROS2_HUMBLE)
     g = ts.types
     V3, P, Q = g["geometry_msgs/msg/Vector3"], g["geometry_msgs/msg/Point"], g["geometry_msgs/msg/Quaternion"]
@@ -101,7 +102,7 @@ def rep103_bag(sim, path):
                     angular=V3(sim["p"][k], -sim["q"][k], -sim["r"][k])),
                 covariance=cov))
         msgs.append(("/odom", "nav_msgs/msg/Odometry", int(ns[k]) + 2_000_000, odom))
-        if k % 5 == 0:  # 10 Hz commands, logged at their own instants
+        if k % cmd_every == 0:  # commands, logged at their own instants
             F = g["std_msgs/msg/Float64"]
             msgs.append(("/rudder", "std_msgs/msg/Float64", int(ns[k]), F(data=math.degrees(sim["delta_r"][k]))))
             msgs.append(("/stern", "std_msgs/msg/Float64", int(ns[k]), F(data=float(sim["delta_s"][k]))))
@@ -128,9 +129,18 @@ def test_round_trip_of_a_remus_turn_through_a_ros2_bag(turn, tmp_path):
     assert rep["/odom"]["stamps"] == "header stamps"
     assert rep["/rpm"]["stamps"] == "log times (no header stamp)"
     assert df.attrs["t0_ns"] == T0_NS
-    # The DataFrame is data for identification as it is.
-    fit = auv.identify(df, "steering")
-    assert set(fit.params) >= {"a11", "a22", "b2"}
+
+
+def test_read_log_data_identifies_like_the_simulation(tmp_path):
+    """The DataFrame of `read_log` is data for `auv.identify` as it is: a zig-zag through a ROS 2
+    bag gives the fit of the simulation itself (the data agree to 1e-9)."""
+    sim = auv.simulate(str(ROOT / "scenarios" / "remus100_zigzag.toml"))
+    # The zig-zag's rudder switches at control ticks: commands on every output row.
+    df = auv.read_log(rep103_bag(sim, tmp_path / "zz.mcap", cmd_every=1), ROUND_TRIP_MAP)
+    a = auv.identify(sim, "steering")
+    b = auv.identify(df, "steering")
+    for p in ["a11", "a12", "a21", "a22", "b1", "b2"]:
+        assert abs(a.params[p] - b.params[p]) <= 1e-6 * abs(a.params[p]), p
 
 
 def test_the_cli_converts_the_same_bag(turn, tmp_path, auv_bin):
