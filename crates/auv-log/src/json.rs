@@ -5,14 +5,17 @@
 use crate::msg::{PathError, Want};
 use serde_json::Value;
 
+/// A field path as (name, array index) segments.
+type Segments = Vec<(String, Option<usize>)>;
+
 /// The wanted paths of a JSON channel.
 #[derive(Debug, Clone)]
 pub struct JsonPlan {
-    paths: Vec<(Vec<(String, Option<usize>)>, Want)>,
+    paths: Vec<(Segments, Want)>,
     unit_ns: i64,
 }
 
-fn segments(path: &str) -> Option<Vec<(String, Option<usize>)>> {
+fn segments(path: &str) -> Option<Segments> {
     let mut out = Vec::new();
     for part in path.split('.') {
         let (name, idx) = match part.find('[') {

@@ -14,6 +14,9 @@
 //! println!("{} rows of {:?}", table.t_secs.len(), table.names);
 //! ```
 #![warn(missing_docs)]
+// Errors carry their context as values (file, topic, field, the fields there are, the map
+// span) and occur once per run, never in a loop: their size costs nothing measurable.
+#![allow(clippy::result_large_err)]
 
 mod bag;
 mod convert;

@@ -88,7 +88,7 @@ pub fn inspect(path: &Path, fields: bool) -> Result<FileInfo> {
                 });
             }
             Record::Channel(c) => {
-                if !channels.contains_key(&c.id) {
+                if let std::collections::hash_map::Entry::Vacant(slot) = channels.entry(c.id) {
                     let s = schemas.get(&c.schema_id);
                     let mut info = TopicInfo {
                         topic: c.topic.clone(),
@@ -112,7 +112,7 @@ pub fn inspect(path: &Path, fields: bool) -> Result<FileInfo> {
                     {
                         info.fields = json_fields(&s.data);
                     }
-                    channels.insert(c.id, topics.len());
+                    slot.insert(topics.len());
                     topics.push(info);
                 }
             }

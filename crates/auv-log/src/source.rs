@@ -145,7 +145,7 @@ pub fn detect(path: &Path) -> Result<Format> {
         }
     }
     let head = &head[..n];
-    if head.starts_with(&mcap::MAGIC) {
+    if head.starts_with(mcap::MAGIC) {
         return Ok(Format::Mcap);
     }
     if head.starts_with(b"#ROSBAG V2.0\n") {
