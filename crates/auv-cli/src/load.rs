@@ -222,7 +222,12 @@ impl SteeringLoaded {
     /// Builds the runnable scenario.
     pub fn scenario(&self) -> CliResult<auv_core::scenario::subsystem::SteeringScenario> {
         auv_core::scenario::subsystem::SteeringScenario::build(&self.spec, &self.model)
-            .map_err(|e| spec_error_in(&self.scenario_src, &self.vehicle_src, None, &e))
+            .map_err(|e| self.spec_error(&e))
+    }
+
+    /// Maps a scenario build error to a diagnostic in the file it concerns.
+    pub fn spec_error(&self, e: &SpecError) -> CliError {
+        spec_error_in(&self.scenario_src, &self.vehicle_src, None, e)
     }
 }
 
@@ -285,9 +290,18 @@ fn spec_error_in(
             d = d.at(loc);
             d
         } else {
-            // The field itself, or the nearest enclosing key present in the file.
+            // The field itself, or the nearest enclosing key present in the file (for a
+            // request too large, the duration when the rate or step is a default).
             let mut path = e.path.clone();
             let mut d = doc.at_field(&path, !key_problem, e.problem.to_string());
+            if d.location.is_none()
+                && matches!(
+                    e.problem,
+                    Problem::TooManySamples { .. } | Problem::TooManySteps { .. }
+                )
+            {
+                d = doc.at_field("duration_secs", true, e.problem.to_string());
+            }
             while d.location.is_none() {
                 match path.rfind(['.', '[']) {
                     Some(i) => {

@@ -23,6 +23,7 @@ pub mod signal;
 pub mod spec;
 pub mod subsystem;
 pub mod sweep;
+pub mod times;
 pub mod zigzag;
 
 pub use build::{IntegratorChoice, LoggedInputs, Scenario};
@@ -36,4 +37,5 @@ pub use run::{RunError, RunInfo};
 pub use schedule::{Driver, Schedule};
 pub use signal::Signal;
 pub use sweep::{RunOutcome, SweepPlan};
+pub use times::SampleTimes;
 pub use zigzag::ZigZag;

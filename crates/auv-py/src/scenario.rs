@@ -162,8 +162,9 @@ impl PyScenario {
 
     /// Output sample times, s.
     #[getter]
-    fn sample_times<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
-        self.built.sample_times.clone().into_pyarray(py)
+    fn sample_times<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+        self.check_samples()?;
+        Ok(self.built.sample_times.to_vec().into_pyarray(py))
     }
 
     /// Where the scenario came from.
@@ -187,6 +188,7 @@ impl PyScenario {
     /// Runs the scenario (GIL released) and returns the output rows, shape
     /// `(samples, columns)`, as a C-contiguous array that owns the Rust buffer (no copy).
     fn simulate<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.check_samples()?;
         let mut sc = self.built.clone();
         let ncol = sc.columns.len();
         let n = sc.sample_times.len();
@@ -231,6 +233,7 @@ impl PyScenario {
     /// For benchmarks: the mean wall time, s, of one run done entirely in Rust (the run and
     /// the row buffer `simulate` fills, without any Python object), over `repeats` runs.
     fn bench_rust_secs(&self, py: Python<'_>, repeats: usize) -> PyResult<f64> {
+        self.check_samples()?;
         let mut sc = self.built.clone();
         let ncol = sc.columns.len();
         let n = sc.sample_times.len();
@@ -251,6 +254,20 @@ impl PyScenario {
     }
 
     fn __repr__(&self) -> String {
+        self.repr()
+    }
+}
+
+impl PyScenario {
+    /// Refuses (ScenarioError) a run of more samples than the default limit, before the
+    /// output array is allocated.
+    fn check_samples(&self) -> PyResult<()> {
+        self.built
+            .check_samples(auv_core::scenario::build::DEFAULT_MAX_SAMPLES)
+            .map_err(|e| ScenarioError::new_err(format!("{}: {e}", self.origin)))
+    }
+
+    fn repr(&self) -> String {
         format!(
             "Scenario({:?}, vehicle={:?}, origin={})",
             self.name(),

@@ -29,6 +29,10 @@ pub struct Args {
     /// Print nothing but errors.
     #[arg(short, long)]
     pub quiet: bool,
+    /// Most output samples (rows) a run may write; a scenario asking for more is refused
+    /// before anything runs.
+    #[arg(long, default_value_t = auv_core::scenario::build::DEFAULT_MAX_SAMPLES)]
+    pub max_samples: u64,
 }
 
 /// Output formats.
@@ -181,6 +185,16 @@ fn outcome(result: Result<RunInfo, RunError>, scenario: &Path) -> CliResult<RunI
     }
 }
 
+/// The hint of a scenario refused for its number of samples.
+pub fn too_many(e: CliError) -> CliError {
+    match e {
+        CliError::Input(d) => CliError::Input(Box::new(d.help(
+            "lower `output.rate_hz` or `duration_secs`, or raise the limit with --max-samples N",
+        ))),
+        e => e,
+    }
+}
+
 fn describe(s: &Scenario) -> String {
     match s.integrator {
         IntegratorChoice::Rk4 { step_secs } => format!("RK4 h = {step_secs} s"),
@@ -196,6 +210,9 @@ pub fn execute(args: Args) -> CliResult {
         load::Runnable::Steering(s) => return run_steering(&args, &s),
     };
     let mut scenario = loaded.scenario()?;
+    scenario
+        .check_samples(args.max_samples)
+        .map_err(|e| too_many(loaded.spec_error(&e)))?;
     let stem = loaded.spec.name.clone().unwrap_or_else(|| {
         args.scenario
             .file_stem()
@@ -235,7 +252,7 @@ pub fn execute(args: Args) -> CliResult {
             dest.display(),
             info.samples,
             scenario.columns.len(),
-            scenario.sample_times.last().copied().unwrap_or(0.0),
+            scenario.sample_times.last(),
             elapsed.as_secs_f64() * 1e3,
             describe(&scenario),
             info.stats.steps_accepted,
@@ -250,6 +267,9 @@ pub fn execute(args: Args) -> CliResult {
 fn run_steering(args: &Args, loaded: &load::SteeringLoaded) -> CliResult {
     use auv_core::scenario::subsystem::STEERING_COLUMNS;
     let mut scenario = loaded.scenario()?;
+    scenario
+        .check_samples(args.max_samples)
+        .map_err(|e| too_many(loaded.spec_error(&e)))?;
     let stem = loaded.spec.name.clone().unwrap_or_else(|| {
         args.scenario
             .file_stem()
@@ -300,7 +320,7 @@ fn run_steering(args: &Args, loaded: &load::SteeringLoaded) -> CliResult {
             info.samples,
             names.len(),
             loaded.vehicle_src.path.display(),
-            scenario.sample_times.last().copied().unwrap_or(0.0),
+            scenario.sample_times.last(),
             started.elapsed().as_secs_f64() * 1e3,
             info.stats.steps_accepted,
         );

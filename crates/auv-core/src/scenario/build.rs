@@ -8,6 +8,7 @@ use super::error::{Origin, Problem, SpecError};
 use super::schedule::{Driver, Schedule};
 use super::signal::Signal;
 use super::spec::*;
+use super::times::SampleTimes;
 use super::zigzag::ZigZag;
 use crate::actuators::Actuator;
 use crate::integrate::StepControl;
@@ -67,8 +68,8 @@ pub struct Scenario {
     pub schedule: Schedule<NX, NU>,
     /// The integrator.
     pub integrator: IntegratorChoice,
-    /// Output sample times, s (from 0 to the duration).
-    pub sample_times: Vec<f64>,
+    /// Output sample times, s (from 0 to the duration), generated as the run goes.
+    pub sample_times: SampleTimes,
     /// The output row layout.
     pub columns: Columns,
     pub(super) n_inputs: usize,
@@ -394,16 +395,66 @@ pub(crate) fn integrator_of(
     })
 }
 
-/// Output sample times `k / rate_hz` up to `duration`, plus the duration itself.
-pub(crate) fn sample_times_of(duration: f64, rate_hz: f64) -> Result<Vec<f64>, SpecError> {
-    // Output samples: k / rate up to the duration, plus the duration itself.
-    let rate = positive("output.rate_hz", rate_hz)?;
-    let n = libm::floor(duration * rate + 1e-9) as usize;
-    let mut sample_times: Vec<f64> = (0..=n).map(|k| k as f64 / rate).collect();
-    if duration - sample_times[n] > 1e-9 * duration {
-        sample_times.push(duration);
+/// Output sample times `k / rate_hz` up to `duration`, plus the duration itself, after
+/// checking that a fixed-step integrator would not take more than [`MAX_STEPS`] steps.
+pub(crate) fn sample_times_of(
+    duration: f64,
+    rate_hz: f64,
+    integrator: &IntegratorChoice,
+) -> Result<SampleTimes, SpecError> {
+    if let IntegratorChoice::Rk4 { step_secs } = *integrator {
+        let steps = duration / step_secs;
+        if steps > MAX_STEPS as f64 {
+            return Err(SpecError::at(
+                "integrator.step_secs",
+                Problem::TooManySteps {
+                    steps,
+                    max: MAX_STEPS,
+                    duration_secs: duration,
+                },
+            ));
+        }
     }
-    Ok(sample_times)
+    SampleTimes::new(duration, rate_hz)
+}
+
+/// Most integration steps of one run: the step budget of the adaptive integrator
+/// ([`StepControl::max_steps`]), which fixed-step runs are held to before they start
+/// (about 2.5 min of REMUS 100 RK4 on one core of the reference machine).
+pub const MAX_STEPS: u64 = 50_000_000;
+
+/// Output samples a run may have by default (`auv run --max-samples`, the Python
+/// `simulate`): 10 million rows, about 2.5 GB of CSV for a REMUS 100 scenario.
+pub const DEFAULT_MAX_SAMPLES: u64 = 10_000_000;
+
+impl Scenario {
+    /// Checks that the run's output fits `max_samples` rows; the error names `output.rate_hz`
+    /// with the number of samples asked for.
+    pub fn check_samples(&self, max_samples: u64) -> Result<(), SpecError> {
+        check_samples(&self.sample_times, self.columns.len(), max_samples)
+    }
+}
+
+/// See [`Scenario::check_samples`].
+pub(crate) fn check_samples(
+    times: &SampleTimes,
+    columns: usize,
+    max_samples: u64,
+) -> Result<(), SpecError> {
+    let samples = times.count();
+    if samples > max_samples {
+        return Err(SpecError::at(
+            "output.rate_hz",
+            Problem::TooManySamples {
+                samples,
+                max: max_samples,
+                bytes: (samples as f64) * (columns as f64) * 8.0,
+                duration_secs: times.last(),
+                rate_hz: times.rate_hz(),
+            },
+        ));
+    }
+    Ok(())
 }
 
 /// Generalised force names and their DOF index.
@@ -459,7 +510,7 @@ impl Scenario {
         let initial = Vehicle::state_euler(eta, nu);
 
         let integrator = integrator_of(&spec.integrator)?;
-        let sample_times = sample_times_of(duration, spec.output.rate_hz)?;
+        let sample_times = sample_times_of(duration, spec.output.rate_hz, &integrator)?;
 
         // Inputs.
         let mut schedule =

@@ -102,6 +102,34 @@ pub enum Problem {
     /// The vehicle (or a controller) rejected its parameters.
     #[error("{0}")]
     Model(crate::error::Error),
+    /// More output samples than the limit (`--max-samples`).
+    #[error(
+        "{duration_secs} s at {rate_hz} Hz is {samples} output samples ({bytes:.3e} bytes of doubles), more than the limit of {max}"
+    )]
+    TooManySamples {
+        /// Samples asked for (saturated at `u64::MAX`).
+        samples: u64,
+        /// The limit.
+        max: u64,
+        /// Size of the samples as doubles, bytes (`samples x columns x 8`).
+        bytes: f64,
+        /// Duration, s.
+        duration_secs: f64,
+        /// Output rate, Hz.
+        rate_hz: f64,
+    },
+    /// A fixed-step run that would take more steps than the step budget.
+    #[error(
+        "{duration_secs} s at this step is {steps:.3e} RK4 steps, more than the budget of {max}"
+    )]
+    TooManySteps {
+        /// Steps asked for.
+        steps: f64,
+        /// The budget.
+        max: u64,
+        /// Duration, s.
+        duration_secs: f64,
+    },
 }
 
 /// A scenario that cannot be built.

@@ -4,6 +4,7 @@
 use super::build::{DIVERGED, IntegratorChoice, NU, NX, STATE_NAMES, Scenario};
 use super::closed_loop::FeedbackLoop;
 use super::schedule::Schedule;
+use super::times::SampleTimes;
 use crate::integrate::{Dopri5, Integrator, Rk4, simulate};
 use crate::vehicle::{Vehicle, idx};
 use alloc::vec::Vec;
@@ -130,7 +131,7 @@ fn run_chunks<I, F>(
     sys: &Vehicle,
     integ: &mut I,
     schedule: &mut Schedule<NX, NU>,
-    times: &[f64],
+    times: &SampleTimes,
     chunk: usize,
     x: &mut SVector<f64, NX>,
     stopped: &mut Option<f64>,
@@ -141,10 +142,14 @@ where
     F: FnMut(f64, &SVector<f64, NX>, &SVector<f64, NU>, &[FeedbackLoop<NX>]) -> bool,
 {
     let mut t0 = 0.0;
-    let mut start = 0;
-    while start < times.len() && stopped.is_none() {
-        let end = (start + chunk).min(times.len());
-        let window = &times[start..end];
+    let mut start = 0u64;
+    let count = times.count();
+    // The chunk's sample times, generated as the run goes (never the whole run's).
+    let mut window = Vec::with_capacity(chunk);
+    while start < count && stopped.is_none() {
+        let end = start.saturating_add(chunk as u64).min(count);
+        times.fill(start, end, &mut window);
+        let window = &window[..];
         // The schedule is borrowed by `simulate`; the loops' set-points are read from a
         // snapshot taken per chunk (set-point schedules do not change while running).
         let loops_snapshot: Vec<FeedbackLoop<NX>> = schedule.loops().to_vec();

@@ -15,6 +15,7 @@ use super::error::{Problem, SpecError};
 use super::run::{RunError, RunInfo};
 use super::schedule::{Driver, Schedule};
 use super::spec::ScenarioSpec;
+use super::times::SampleTimes;
 use crate::integrate::{Dopri5, Integrator, Rk4, Stats, simulate};
 use crate::models::Steering;
 use alloc::string::{String, ToString};
@@ -31,8 +32,8 @@ pub struct SteeringScenario {
     pub model: Steering,
     /// Integration method.
     pub integrator: IntegratorChoice,
-    /// Output sample times, s.
-    pub sample_times: Vec<f64>,
+    /// Output sample times, s, generated as the run goes.
+    pub sample_times: SampleTimes,
     schedule: Schedule<3, 1>,
     initial: SVector<f64, 3>,
 }
@@ -98,7 +99,7 @@ impl SteeringScenario {
             angle("initial", i.psi, i.psi_deg, "psi")?,
         );
         let integrator = integrator_of(&spec.integrator)?;
-        let sample_times = sample_times_of(duration, spec.output.rate_hz)?;
+        let sample_times = sample_times_of(duration, spec.output.rate_hz, &integrator)?;
         let mut schedule = Schedule::<3, 1>::new(positive("control.rate_hz", ctl.rate_hz)?);
         for (key, input) in &spec.inputs {
             let path = alloc::format!("inputs.{key}");
@@ -134,6 +135,12 @@ impl SteeringScenario {
         })
     }
 
+    /// Checks that the run's output fits `max_samples` rows (see
+    /// [`Scenario::check_samples`](super::build::Scenario::check_samples)).
+    pub fn check_samples(&self, max_samples: u64) -> Result<(), SpecError> {
+        super::build::check_samples(&self.sample_times, STEERING_COLUMNS.len(), max_samples)
+    }
+
     /// Runs from the initial state, calling `out(row)` at every sample time with the row laid
     /// out as [`STEERING_COLUMNS`]; `out` returns `false` to stop.
     pub fn run<F: FnMut(&[f64]) -> bool>(&mut self, mut out: F) -> Result<RunInfo, RunError> {
@@ -141,14 +148,15 @@ impl SteeringScenario {
         let mut x = self.initial;
         let mut samples = 0usize;
         let mut stop_at = None;
-        let mut emit = |t: f64, xs: &SVector<f64, 3>, u: &SVector<f64, 1>| {
+        let mut emit = |t: f64, xs: &SVector<f64, 3>, u: &SVector<f64, 1>| -> bool {
             if stop_at.is_some() {
-                return;
+                return false;
             }
             samples += 1;
             if !out(&[t, xs[0], xs[1], xs[2], u[0]]) {
                 stop_at = Some(t);
             }
+            stop_at.is_none()
         };
         let (model, times, schedule) = (&self.model, &self.sample_times, &mut self.schedule);
         let stats = match self.integrator {
@@ -176,18 +184,39 @@ impl SteeringScenario {
     }
 }
 
-/// Runs `integ` on `model` from `x` over the sample times, `emit` at each; its work.
+/// Runs `integ` on `model` from `x` over the sample times (generated a chunk at a time),
+/// `emit` at each; its work.
 fn integrate<I: Integrator<SVector<f64, 3>>>(
     model: &Steering,
     mut integ: I,
     x: &mut SVector<f64, 3>,
     schedule: &mut Schedule<3, 1>,
-    times: &[f64],
-    emit: &mut impl FnMut(f64, &SVector<f64, 3>, &SVector<f64, 1>),
+    times: &SampleTimes,
+    emit: &mut impl FnMut(f64, &SVector<f64, 3>, &SVector<f64, 1>) -> bool,
 ) -> Result<Stats, RunError> {
-    simulate(model, &mut integ, 0.0, x, schedule, times, |_, t, xs, u| {
-        emit(t, xs, u)
-    })
-    .map_err(RunError::Model)?;
+    const CHUNK: u64 = 2048;
+    let mut window = Vec::with_capacity(CHUNK as usize);
+    let (mut t0, mut start, count) = (0.0, 0u64, times.count());
+    let mut go_on = true;
+    while start < count && go_on {
+        let end = start.saturating_add(CHUNK).min(count);
+        times.fill(start, end, &mut window);
+        simulate(
+            model,
+            &mut integ,
+            t0,
+            x,
+            schedule,
+            &window,
+            |_, t, xs, u| {
+                if go_on {
+                    go_on = emit(t, xs, u);
+                }
+            },
+        )
+        .map_err(RunError::Model)?;
+        t0 = window[window.len() - 1];
+        start = end;
+    }
     Ok(integ.stats())
 }
