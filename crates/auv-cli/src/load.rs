@@ -331,6 +331,16 @@ fn spec_error_in(
                 d = d.expected(*expected)
             }
             Problem::WrongUnit { hint, .. } => d = d.help(hint.clone()),
+            Problem::TooManySamples { .. } => {
+                d = d.help(
+                    "lower `output.rate_hz` or `duration_secs`, or raise the limit with --max-samples N",
+                )
+            }
+            Problem::TooManySteps { .. } => {
+                d = d.help(
+                    "raise `integrator.step_secs`, shorten `duration_secs`, or use `method = \"rk45\"` (adaptive steps)",
+                )
+            }
             _ => {}
         }
         if e.origin == Origin::Vehicle {

@@ -185,16 +185,6 @@ fn outcome(result: Result<RunInfo, RunError>, scenario: &Path) -> CliResult<RunI
     }
 }
 
-/// The hint of a scenario refused for its number of samples.
-pub fn too_many(e: CliError) -> CliError {
-    match e {
-        CliError::Input(d) => CliError::Input(Box::new(d.help(
-            "lower `output.rate_hz` or `duration_secs`, or raise the limit with --max-samples N",
-        ))),
-        e => e,
-    }
-}
-
 fn describe(s: &Scenario) -> String {
     match s.integrator {
         IntegratorChoice::Rk4 { step_secs } => format!("RK4 h = {step_secs} s"),
@@ -212,7 +202,7 @@ pub fn execute(args: Args) -> CliResult {
     let mut scenario = loaded.scenario()?;
     scenario
         .check_samples(args.max_samples)
-        .map_err(|e| too_many(loaded.spec_error(&e)))?;
+        .map_err(|e| loaded.spec_error(&e))?;
     let stem = loaded.spec.name.clone().unwrap_or_else(|| {
         args.scenario
             .file_stem()
@@ -269,7 +259,7 @@ fn run_steering(args: &Args, loaded: &load::SteeringLoaded) -> CliResult {
     let mut scenario = loaded.scenario()?;
     scenario
         .check_samples(args.max_samples)
-        .map_err(|e| too_many(loaded.spec_error(&e)))?;
+        .map_err(|e| loaded.spec_error(&e))?;
     let stem = loaded.spec.name.clone().unwrap_or_else(|| {
         args.scenario
             .file_stem()

@@ -28,7 +28,7 @@ use auv_core::scenario::rng::mix64;
 use auv_core::scenario::sweep::{RunOutcome, SweepPlan};
 use std::collections::BTreeMap;
 use std::fs::{File, OpenOptions};
-use std::io::{IsTerminal, Read, Seek, SeekFrom, Write};
+use std::io::{IsTerminal, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc;
@@ -64,6 +64,10 @@ pub struct Args {
     /// No progress bar or summary line.
     #[arg(short, long)]
     pub quiet: bool,
+    /// With `--trajectories`: most output samples (rows) of one run's trajectory; more is
+    /// refused before the sweep starts.
+    #[arg(long, default_value_t = auv_core::scenario::build::DEFAULT_MAX_SAMPLES)]
+    pub max_samples: u64,
 }
 
 /// Rows kept for reordering at most: workers wait when they get this far ahead of the
@@ -127,48 +131,185 @@ fn row(o: &RunOutcome) -> String {
     line
 }
 
-/// Which runs a summary file already holds; drops a torn last line (no newline).
-fn read_done(path: &Path, expected_header: &str, runs: u64) -> CliResult<(Vec<bool>, u64)> {
-    let mut f = OpenOptions::new().read(true).write(true).open(path)?;
-    let mut text = String::new();
-    f.read_to_string(&mut text)?;
-    let complete = text.rfind('\n').map_or(0, |i| i + 1);
-    if complete < text.len() {
-        f.set_len(complete as u64)?;
-        f.sync_all()?;
-        text.truncate(complete);
+/// The runs a summary already holds: their indices, sorted (memory in proportion to the
+/// rows on disk, not to `--runs`).
+#[derive(Debug, Default, Clone, PartialEq)]
+pub struct Done(Vec<u64>);
+
+impl Done {
+    /// Whether run `i` is done.
+    pub fn contains(&self, i: u64) -> bool {
+        self.0.binary_search(&i).is_ok()
     }
-    let mut lines = text.split_inclusive('\n');
-    let head = lines.next().unwrap_or("");
-    if head != expected_header {
-        return Err(Diagnostic::new(
-            path,
-            "this summary was written by a different sweep (its columns differ)",
-        )
-        .expected(format!("the header {}", expected_header.trim_end()))
-        .help("run without --resume into a new directory")
-        .into());
+
+    /// Number of runs done.
+    pub fn len(&self) -> u64 {
+        self.0.len() as u64
     }
-    let mut done = vec![false; runs as usize];
-    let mut count = 0;
-    for (k, l) in lines.enumerate() {
-        let idx = l.split(',').next().and_then(|s| s.parse::<u64>().ok());
-        match idx {
-            Some(i) if i < runs => {
-                if !done[i as usize] {
-                    done[i as usize] = true;
-                    count += 1;
-                }
+}
+
+/// Which runs below `runs` a summary file already holds; drops a torn last line (no
+/// newline) from the file. Reads the file streaming, a line at a time, keeping only the run
+/// index of each line (a line of any length costs no memory).
+pub fn read_done(path: &Path, expected_header: &str, runs: u64) -> CliResult<Done> {
+    use std::io::BufRead;
+    let f = OpenOptions::new()
+        .read(true)
+        .write(true)
+        .open(path)
+        .with_context(|| format!("cannot open {}", path.display()))?;
+    let mut r = std::io::BufReader::with_capacity(1 << 16, &f);
+    let mut offset: u64 = 0;
+    let mut line_no = 0usize;
+    let mut head = Vec::new();
+    let mut done = Vec::new();
+    loop {
+        // One line: its first field (up to 24 bytes kept), whether it ended in '\n'.
+        let start = offset;
+        let mut first = Vec::new();
+        let mut in_first = true;
+        let mut ended = false;
+        let keep_head = line_no == 0;
+        loop {
+            let buf = r.fill_buf().with_context(|| format!("cannot read {}", path.display()))?;
+            if buf.is_empty() {
+                break;
             }
+            let (n, nl) = match buf.iter().position(|&b| b == b'\n') {
+                Some(i) => (i + 1, true),
+                None => (buf.len(), false),
+            };
+            let piece = &buf[..n - usize::from(nl)];
+            if keep_head {
+                if head.len() <= expected_header.len() {
+                    head.extend_from_slice(&piece[..piece.len().min(expected_header.len() + 1)]);
+                }
+            } else if in_first {
+                let upto = piece.iter().position(|&b| b == b',');
+                let part = &piece[..upto.unwrap_or(piece.len())];
+                if first.len() < 24 {
+                    first.extend_from_slice(&part[..part.len().min(24 - first.len())]);
+                }
+                in_first = upto.is_none();
+            }
+            r.consume(n);
+            offset += n as u64;
+            if nl {
+                ended = true;
+                break;
+            }
+        }
+        if offset == start {
+            break; // end of file
+        }
+        if !ended {
+            // A torn last line (a hard kill while appending): drop it.
+            drop(r);
+            f.set_len(start)?;
+            f.sync_all()?;
+            break;
+        }
+        line_no += 1;
+        if keep_head {
+            head.push(b'\n');
+            if head != expected_header.as_bytes() {
+                return Err(Diagnostic::new(
+                    path,
+                    "this summary was written by a different sweep (its columns differ)",
+                )
+                .expected(format!("the header {}", expected_header.trim_end()))
+                .help("run without --resume into a new directory")
+                .into());
+            }
+            continue;
+        }
+        match std::str::from_utf8(&first).ok().and_then(|s| s.parse::<u64>().ok()) {
+            Some(i) if i < runs => done.push(i),
             Some(_) => {}
             None => {
-                return Err(
-                    Diagnostic::new(path, format!("line {} is not a summary row", k + 2)).into(),
-                );
+                return Err(Diagnostic::new(
+                    path,
+                    format!("line {line_no} is not a summary row (it does not start with a run number)"),
+                )
+                .expected("rows `run,status,...` as this sweep writes them")
+                .help("remove the line, or start the sweep again in a new directory")
+                .into());
             }
         }
     }
-    Ok((done, count))
+    if line_no == 0 {
+        return Err(Diagnostic::new(path, "the summary has no header line")
+            .expected(format!("the header {}", expected_header.trim_end()))
+            .help("run without --resume into a new directory")
+            .into());
+    }
+    done.sort_unstable();
+    done.dedup();
+    Ok(Done(done))
+}
+
+/// Refuses, before anything is written, a sweep that cannot fit: a trajectory of more than
+/// `--max-samples` rows, or summary rows and trajectories of the `todo` runs beyond the free
+/// space of the output directory's file system.
+fn check_room(
+    args: &Args,
+    loaded: &Loaded,
+    plan: &SweepPlan,
+    traj: Option<Format>,
+    dir: &Path,
+    todo: u64,
+) -> CliResult {
+    use crate::output::space::{available_bytes, human, trajectory_bytes};
+    let nominal = loaded.scenario()?;
+    // A summary row: every column as a 24-character number at most, the reason aside.
+    let row_bytes = 24.0 * (3 + plan.dispersed.len() + plan.metrics.len()) as f64;
+    let mut need = row_bytes * todo as f64;
+    let mut what = format!("{todo} summary rows");
+    if let Some(fmt) = traj {
+        nominal
+            .check_samples(args.max_samples)
+            .map_err(|e| loaded.spec_error(&e))?;
+        let per_run = trajectory_bytes(&nominal, fmt, &metadata(loaded))?;
+        need += per_run * todo as f64;
+        what = format!(
+            "{todo} runs x {} per trajectory ({} samples each, estimated from the nominal run) and the summary rows",
+            human(per_run),
+            nominal.sample_times.count()
+        );
+    }
+    if let Some(avail) = available_bytes(dir)
+        && need > avail as f64
+    {
+        let key = if traj.is_some() { "--trajectories" } else { "--runs" };
+        return Err(Diagnostic::new(
+            dir,
+            format!(
+                "the sweep would not fit on disk: {what} need about {}, and the file system has {} free",
+                human(need),
+                human(avail as f64)
+            ),
+        )
+        .field(key)
+        .expected(format!("at most {} on this file system", human(avail as f64)))
+        .help("free space, write to another directory with -o, lower --runs, or leave out --trajectories")
+        .into());
+    }
+    Ok(())
+}
+
+/// Writes `bytes` to `f` as far as it goes: the number of bytes written, and the error that
+/// stopped it (a full disk part way through).
+fn write_some(f: &mut File, bytes: &[u8]) -> (usize, std::io::Result<()>) {
+    let mut done = 0;
+    while done < bytes.len() {
+        match f.write(&bytes[done..]) {
+            Ok(0) => return (done, Err(std::io::ErrorKind::WriteZero.into())),
+            Ok(n) => done += n,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return (done, Err(e)),
+        }
+    }
+    (done, Ok(()))
 }
 
 /// Peak resident memory of this process, KiB (Linux; 0 elsewhere).
@@ -328,7 +469,9 @@ pub fn execute(args: Args) -> CliResult {
                 .into());
         }
         seed = meta.seed;
-        read_done(&summary_path, &head, runs)?
+        let done = read_done(&summary_path, &head, runs)?;
+        let n = done.len();
+        (done, n)
     } else {
         if summary_path.exists() {
             return Err(
@@ -337,9 +480,13 @@ pub fn execute(args: Args) -> CliResult {
                     .into(),
             );
         }
-        std::fs::create_dir_all(&dir)
-            .with_context(|| format!("cannot create {}", dir.display()))?;
-        (vec![false; runs as usize], 0)
+        if dir.exists() && !dir.is_dir() {
+            return Err(Diagnostic::new(&dir, "the output path is a file, not a directory")
+                .expected("a directory for summary.csv and sweep.json (created if missing)")
+                .help("choose another directory with -o")
+                .into());
+        }
+        (Done::default(), 0)
     };
     let traj = args.trajectories.as_deref().map(|t| {
         if t == "csv" {
@@ -348,6 +495,8 @@ pub fn execute(args: Args) -> CliResult {
             Format::Mcap
         }
     });
+    check_room(&args, &loaded, &plan, traj, &dir, runs - already)?;
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let runs_dir = dir.join("runs");
     if traj.is_some() {
         std::fs::create_dir_all(&runs_dir)?;
@@ -375,12 +524,15 @@ pub fn execute(args: Args) -> CliResult {
         OpenOptions::new().append(true).open(&summary_path)?
     } else {
         record(None)?;
-        let mut f = File::create(&summary_path)?;
-        f.write_all(head.as_bytes())?;
-        f.sync_all()?;
-        f
+        // The header appears whole or not at all.
+        if let Err(e) = write_atomic(&summary_path, head.as_bytes()) {
+            let _ = std::fs::remove_file(&meta_path);
+            return Err(e.context(format!("sweep in {}", dir.display())).into());
+        }
+        OpenOptions::new().append(true).open(&summary_path)?
     };
     summary.seek(SeekFrom::End(0))?;
+    let mut good_len = summary.metadata()?.len();
 
     let todo = runs - already;
     let bar = if args.quiet || !std::io::stderr().is_terminal() {
@@ -435,7 +587,7 @@ pub fn execute(args: Args) -> CliResult {
                     if i >= runs {
                         break;
                     }
-                    if done[i as usize] {
+                    if done.contains(i) {
                         continue;
                     }
                     while i >= written.load(Ordering::Acquire) + WINDOW && !interrupt::requested() {
@@ -463,7 +615,7 @@ pub fn execute(args: Args) -> CliResult {
         let mut pending: BTreeMap<u64, String> = BTreeMap::new();
         let mut cursor = 0u64;
         let advance = |c: &mut u64| {
-            while *c < runs && done[*c as usize] {
+            while *c < runs && done.contains(*c) {
                 *c += 1;
             }
         };
@@ -473,7 +625,21 @@ pub fn execute(args: Args) -> CliResult {
         let mut last_sync = Instant::now();
         let mut flush = |batch: &mut String, sync: bool| -> anyhow::Result<()> {
             if !batch.is_empty() {
-                summary.write_all(batch.as_bytes())?;
+                let (written, res) = write_some(&mut summary, batch.as_bytes());
+                if let Err(e) = res {
+                    // Keep whole rows only: cut the file after the last complete row.
+                    let keep = batch.as_bytes()[..written]
+                        .iter()
+                        .rposition(|&b| b == b'\n')
+                        .map_or(0, |i| i + 1);
+                    let _ = summary.set_len(good_len + keep as u64);
+                    let _ = summary.sync_data();
+                    batch.clear();
+                    return Err(anyhow::Error::from(e).context(
+                        "cannot append to summary.csv (its rows up to here are whole; --resume completes the sweep once there is room)",
+                    ));
+                }
+                good_len += written as u64;
                 batch.clear();
             }
             if sync {

@@ -1,4 +1,5 @@
-//! Output files: atomic writes, CSV and MCAP.
+//! Output files: atomic writes, CSV and MCAP, room on disk.
 pub mod atomic;
 pub mod csv;
 pub mod mcap;
+pub mod space;
