@@ -121,9 +121,27 @@ pub fn load_runnable(path: &Path) -> CliResult<Runnable> {
     }
 }
 
+/// Loads a scenario already read (`src.path` names it; files it refers to are looked up
+/// relative to `src.path`'s directory), as [`load_runnable`] does.
+pub fn load_runnable_source(src: Source) -> CliResult<Runnable> {
+    let path = src.path.clone();
+    let (scenario_src, spec, vehicle_src) = scenario_of(src)?;
+    match subsystem_kind(&vehicle_src.text) {
+        Some(kind) => load_steering(kind, scenario_src, spec, vehicle_src)
+            .map(|s| Runnable::Steering(Box::new(s))),
+        None => load_six_dof(&path, scenario_src, spec, vehicle_src)
+            .map(|l| Runnable::SixDof(Box::new(l))),
+    }
+}
+
 /// The scenario file, parsed, and its vehicle file (found, not parsed).
 fn read_scenario(path: &Path) -> CliResult<(Source, ScenarioSpec, Source)> {
-    let scenario_src = read_source(path)?;
+    scenario_of(read_source(path)?)
+}
+
+/// [`read_scenario`] of a file already read.
+fn scenario_of(scenario_src: Source) -> CliResult<(Source, ScenarioSpec, Source)> {
+    let path = scenario_src.path.clone();
     let spec: ScenarioSpec = parse_toml(&scenario_src)?;
     let doc = Doc::new(&scenario_src.path, &scenario_src.text);
     let base = path.parent().unwrap_or(Path::new("."));

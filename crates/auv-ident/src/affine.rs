@@ -732,6 +732,17 @@ fn run<const NX: usize, const W: usize>(args: Run<'_>) -> Result<()> {
     // block's series.
     // Time only moves forward: the segment and the block's end are found by scanning on
     // from where they were (a few steps), not by searching the whole table.
+    // Each block spans at most 1 / rho: a trial whose fastest mode needs more blocks than
+    // the budget over the data's span fails now, with the error it would reach after the
+    // budget's worth of blocks (a wildly unstable trial, or a start from data with a spike,
+    // must not spend minutes finding that out).
+    let span = t[n - 1] - t[0];
+    if form.rho * span > max_steps as f64 {
+        return Err(Error::Core(auv_core::Error::TooManySteps {
+            t_secs: t[0],
+            max_steps,
+        }));
+    }
     let mut seg = table.segment(now);
     while k < n {
         while table.starts.get(seg + 1).is_some_and(|&s| s <= now) {

@@ -197,7 +197,7 @@ fn read_all(paths: &[PathBuf], opts: &CsvOptions) -> CliResult<Vec<Experiment>> 
 }
 
 /// A data error with the file and, where the error has one, the line.
-fn data_error(path: &Path, text: &str, e: auv_ident::Error) -> CliError {
+pub fn data_error(path: &Path, text: &str, e: auv_ident::Error) -> CliError {
     use auv_ident::Error as E;
     let line = match &e {
         E::RaggedRow { line, .. }
@@ -217,7 +217,7 @@ fn data_error(path: &Path, text: &str, e: auv_ident::Error) -> CliError {
 
 /// Errors of the identification itself: input errors when the data cannot support the
 /// model (exit code 2), others (a diverged simulation) exit 1.
-fn ident_error(path: &Path, e: auv_ident::Error) -> CliError {
+pub fn ident_error(path: &Path, e: auv_ident::Error) -> CliError {
     use auv_ident::Error as E;
     match e {
         E::Core(_) | E::NonFiniteCost { .. } | E::QpFailed { .. } => {

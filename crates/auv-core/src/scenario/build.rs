@@ -418,6 +418,24 @@ pub(crate) fn sample_times_of(
     SampleTimes::new(duration, rate_hz)
 }
 
+/// The control rate, Hz, after checking that its ticks (each of which ends an integration
+/// step) stay within the step budget [`MAX_STEPS`].
+pub(crate) fn control_rate(duration: f64, rate_hz: f64) -> Result<f64, SpecError> {
+    let rate = positive("control.rate_hz", rate_hz)?;
+    let ticks = duration * rate;
+    if ticks > MAX_STEPS as f64 {
+        return Err(SpecError::at(
+            "control.rate_hz",
+            Problem::TooManySteps {
+                steps: ticks,
+                max: MAX_STEPS,
+                duration_secs: duration,
+            },
+        ));
+    }
+    Ok(rate)
+}
+
 /// Most integration steps of one run: the step budget of the adaptive integrator
 /// ([`StepControl::max_steps`]), which fixed-step runs are held to before they start
 /// (about 2.5 min of REMUS 100 RK4 on one core of the reference machine).
@@ -513,8 +531,7 @@ impl Scenario {
         let sample_times = sample_times_of(duration, spec.output.rate_hz, &integrator)?;
 
         // Inputs.
-        let mut schedule =
-            Schedule::<NX, NU>::new(positive("control.rate_hz", spec.control.rate_hz)?);
+        let mut schedule = Schedule::<NX, NU>::new(control_rate(duration, spec.control.rate_hz)?);
         let mut driven: Vec<(usize, String)> = Vec::new();
         fn claim(
             driven: &mut Vec<(usize, String)>,

@@ -120,7 +120,7 @@ pub enum Problem {
     },
     /// A fixed-step run that would take more steps than the step budget.
     #[error(
-        "{duration_secs} s at this step is {steps:.3e} RK4 steps, more than the budget of {max}"
+        "{duration_secs} s at this step or control rate is {steps:.3e} integration steps, more than the budget of {max}"
     )]
     TooManySteps {
         /// Steps asked for.

@@ -9,7 +9,8 @@
 //! (it watches `psi`).
 
 use super::build::{
-    IntegratorChoice, angle, finite, integrator_of, positive, sample_times_of, signal_of,
+    IntegratorChoice, angle, control_rate, finite, integrator_of, positive, sample_times_of,
+    signal_of,
 };
 use super::error::{Problem, SpecError};
 use super::run::{RunError, RunInfo};
@@ -100,7 +101,7 @@ impl SteeringScenario {
         );
         let integrator = integrator_of(&spec.integrator)?;
         let sample_times = sample_times_of(duration, spec.output.rate_hz, &integrator)?;
-        let mut schedule = Schedule::<3, 1>::new(positive("control.rate_hz", ctl.rate_hz)?);
+        let mut schedule = Schedule::<3, 1>::new(control_rate(duration, ctl.rate_hz)?);
         for (key, input) in &spec.inputs {
             let path = alloc::format!("inputs.{key}");
             let scale = match key.as_str() {
