@@ -35,14 +35,69 @@ pub struct Loaded {
     pub logged: Option<LoggedInputs>,
 }
 
-/// Reads a file the user named; a missing file is an input error.
+/// The largest text file read whole (scenario, vehicle, data CSV), bytes: 1 GiB, which a
+/// data CSV turns into at most about 4 GiB of doubles (a one-character cell and its comma
+/// become 8 bytes).
+pub const MAX_TEXT_BYTES: u64 = 1 << 30;
+
+/// Reads a file the user named; a missing file, one that is not text, or one over
+/// [`MAX_TEXT_BYTES`] (refused before reading, or once that much was read from a pipe) is
+/// an input error.
 pub fn read_source(path: &Path) -> CliResult<Source> {
-    match std::fs::read_to_string(path) {
-        Ok(text) => Ok(Source {
-            path: path.to_path_buf(),
-            text,
-        }),
-        Err(e) => Err(Diagnostic::new(path, format!("cannot read the file: {e}")).into()),
+    use std::io::Read;
+    let cannot = |e: std::io::Error| -> CliError {
+        Diagnostic::new(path, format!("cannot read the file: {e}")).into()
+    };
+    let too_big = |bytes: String| -> CliError {
+        Diagnostic::new(
+            path,
+            format!(
+                "the file is {bytes}, more than auv reads into memory ({})",
+                crate::output::space::human(MAX_TEXT_BYTES as f64)
+            ),
+        )
+        .expected(format!("a file of at most {MAX_TEXT_BYTES} bytes"))
+        .help("split the data into several files (`auv ident a.csv b.csv` fits them jointly as experiments) or resample it")
+        .into()
+    };
+    let f = std::fs::File::open(path).map_err(cannot)?;
+    if let Ok(m) = f.metadata() {
+        if m.is_dir() {
+            return Err(Diagnostic::new(path, "this is a directory, not a file").into());
+        }
+        if m.len() > MAX_TEXT_BYTES {
+            return Err(too_big(crate::output::space::human(m.len() as f64)));
+        }
+    }
+    let mut bytes = Vec::new();
+    f.take(MAX_TEXT_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(cannot)?;
+    if bytes.len() as u64 > MAX_TEXT_BYTES {
+        return Err(too_big("larger than that".into()));
+    }
+    let text = String::from_utf8(bytes).map_err(|e| {
+        let at = e.utf8_error().valid_up_to();
+        let line = e.as_bytes()[..at].iter().filter(|&&b| b == b'\n').count() + 1;
+        CliError::from(
+            Diagnostic::new(
+                path,
+                format!("the file is not UTF-8 text (line {line}, byte {at})"),
+            )
+            .expected("a UTF-8 text file"),
+        )
+    })?;
+    Ok(Source {
+        path: path.to_path_buf(),
+        text,
+    })
+}
+
+/// The message of a [`read_source`] error, without its file.
+fn problem_of(e: &CliError) -> String {
+    match e {
+        CliError::Input(d) => d.message.clone(),
+        e => e.to_string(),
     }
 }
 
@@ -66,12 +121,8 @@ pub fn resolve_vehicle(reference: &str, base_dir: &Path) -> Result<Source, Strin
     let looks_like_path = reference.contains('/') || reference.ends_with(".toml");
     if looks_like_path {
         let p = base_dir.join(reference);
-        return std::fs::read_to_string(&p)
-            .map(|text| Source {
-                path: p.clone(),
-                text,
-            })
-            .map_err(|e| format!("cannot read vehicle file {}: {e}", p.display()));
+        return read_source(&p)
+            .map_err(|e| format!("vehicle file {}: {}", p.display(), problem_of(&e)));
     }
     shipped::find(reference)
         .map(|f| Source {
@@ -173,18 +224,13 @@ fn load_six_dof(
     let (csv_src, logged) = match &spec.input_csv {
         Some(c) => {
             let p = base.join(&c.file);
-            let src = std::fs::read_to_string(&p)
-                .map(|text| Source {
-                    path: p.clone(),
-                    text,
-                })
-                .map_err(|e| {
-                    CliError::from(doc.at_field(
-                        "input_csv.file",
-                        true,
-                        format!("cannot read {}: {e}", p.display()),
-                    ))
-                })?;
+            let src = read_source(&p).map_err(|e| {
+                CliError::from(doc.at_field(
+                    "input_csv.file",
+                    true,
+                    format!("{}: {}", p.display(), problem_of(&e)),
+                ))
+            })?;
             let logged = read_logged(&src)?;
             (Some(src), Some(logged))
         }
@@ -356,7 +402,7 @@ fn spec_error_in(
             }
             Problem::TooManySteps { .. } => {
                 d = d.help(
-                    "raise `integrator.step_secs`, shorten `duration_secs`, or use `method = \"rk45\"` (adaptive steps)",
+                    "raise `integrator.step_secs`, lower `control.rate_hz`, shorten `duration_secs`, or use `method = \"rk45\"` (adaptive steps)",
                 )
             }
             _ => {}

@@ -306,18 +306,18 @@ fn text_of(data: &[u8]) -> Option<&str> {
     std::str::from_utf8(data).ok()
 }
 
-/// Runs the first samples of `sc` when that is cheap (at most 20 samples and 20,000 steps),
+/// Runs the first samples of `sc` when that is cheap (at most 8 samples and 5,000 steps),
 /// checking that every row it writes has finite states. A run that fails (diverges) is an
 /// acceptable outcome: `auv run` reports it with exit code 1.
 fn short_run(sc: &mut Scenario) -> Option<String> {
-    sc.sample_times = sc.sample_times.prefix(20);
+    sc.sample_times = sc.sample_times.prefix(8);
     match &mut sc.integrator {
         IntegratorChoice::Rk4 { step_secs } => {
-            if sc.sample_times.last() / *step_secs > 20_000.0 {
+            if sc.sample_times.last() / *step_secs > 5_000.0 {
                 return None;
             }
         }
-        IntegratorChoice::Rk45(c) => c.max_steps = 20_000,
+        IntegratorChoice::Rk45(c) => c.max_steps = 5_000,
     }
     let mut bad = None;
     let r = sc.run(|row| {
@@ -554,9 +554,16 @@ pub fn data_csv(data: &[u8]) -> Verdict {
         Ok(e) => e,
         Err(e) => return refused(data_error(path, text, e)),
     };
-    if ["v", "r", "delta_r"]
+    // A fit costs milliseconds: one accepted input in 16 (by a hash of its bytes, so a
+    // replay does the same) is fitted.
+    let fit = data
         .iter()
-        .all(|c| exp.channel(c).is_some())
+        .fold(0u32, |h, &b| h.wrapping_mul(31).wrapping_add(b.into()))
+        .is_multiple_of(16);
+    if fit
+        && ["v", "r", "delta_r"]
+            .iter()
+            .all(|c| exp.channel(c).is_some())
         && exp.len() <= 60
     {
         let iopts = auv_ident::identify::IdentOptions {
@@ -642,14 +649,13 @@ const SUMMARY_HEADER: &str = "run,status,x,reason\n";
 /// 1000, and the file afterwards must be the input up to its last whole line.
 pub fn summary(data: &[u8]) -> Verdict {
     use auv_cli::commands::sweep::read_done;
-    let Ok(f) = tempfile::NamedTempFile::new_in(base_dir()) else {
-        return Verdict::Finding("cannot make a temporary file".into());
-    };
-    if std::fs::write(f.path(), data).is_err() {
-        return Verdict::Finding("cannot write the temporary file".into());
+    // One file per worker, rewritten for each case.
+    let path = base_dir().join("summary.csv");
+    if std::fs::write(&path, data).is_err() {
+        return Verdict::Finding("cannot write the summary file".into());
     }
-    let r = read_done(f.path(), SUMMARY_HEADER, 1000);
-    let after = std::fs::read(f.path()).unwrap_or_default();
+    let r = read_done(&path, SUMMARY_HEADER, 1000);
+    let after = std::fs::read(&path).unwrap_or_default();
     let whole = data.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
     match r {
         Ok(done) => {

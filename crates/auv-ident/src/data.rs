@@ -315,6 +315,29 @@ pub fn read_csv<R: Read>(mut reader: R, name: &str, opts: &CsvOptions) -> Result
 /// separated, `.` decimal point, column `t` in seconds strictly increasing. Empty cells and
 /// `nan` are missing samples. Renames, unit conversions and heading unwrapping follow `opts`.
 pub fn parse_csv(text: &str, name: &str, opts: &CsvOptions) -> Result<Experiment> {
+    parse_csv_noting(text, name, opts).map(|(e, _)| e)
+}
+
+/// Infinite values of one column that [`parse_csv_noting`] took as missing samples.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InfiniteCells {
+    /// The column (after renaming).
+    pub column: String,
+    /// How many cells were `inf` or `-inf`.
+    pub count: usize,
+    /// 1-based line of the first.
+    pub first_line: usize,
+}
+
+/// [`parse_csv`], also saying which columns had infinite cells: a logged `inf` (a sensor's
+/// overflow, a division by zero upstream) is a missing sample like `nan`, and the caller
+/// reports it rather than fitting to it.
+pub fn parse_csv_noting(
+    text: &str,
+    name: &str,
+    opts: &CsvOptions,
+) -> Result<(Experiment, Vec<InfiniteCells>)> {
+    let mut infinite: Vec<InfiniteCells> = Vec::new();
     let mut lines = text
         .lines()
         .enumerate()
@@ -360,6 +383,19 @@ pub fn parse_csv(text: &str, name: &str, opts: &CsvOptions) -> Result<Experiment
                     column: names[j].clone(),
                     value: f.to_string(),
                 })?
+            };
+            let v = if v.is_infinite() && j != t_col {
+                match infinite.iter_mut().find(|c| c.column == names[j]) {
+                    Some(c) => c.count += 1,
+                    None => infinite.push(InfiniteCells {
+                        column: names[j].clone(),
+                        count: 1,
+                        first_line: line,
+                    }),
+                }
+                f64::NAN
+            } else {
+                v
             };
             if j == t_col {
                 if !v.is_finite() {
@@ -411,7 +447,7 @@ pub fn parse_csv(text: &str, name: &str, opts: &CsvOptions) -> Result<Experiment
             unwrap_angle(&mut c.values);
         }
     }
-    Ok(exp)
+    Ok((exp, infinite))
 }
 
 /// Unwraps an angle series in place (radians): each step between consecutive valid samples

@@ -10,7 +10,7 @@
 use crate::diag::{CliError, CliResult, Diagnostic, Location};
 use crate::load::read_source;
 use crate::output::atomic::write_atomic;
-use auv_ident::data::{CsvOptions, Experiment, parse_csv};
+use auv_ident::data::{CsvOptions, Experiment};
 use auv_ident::diagnose::{DiagnoseOptions, all_effects, diagnose};
 use auv_ident::identify::Start;
 use std::path::{Path, PathBuf};
@@ -125,9 +125,12 @@ pub fn execute(args: Args) -> CliResult {
     .map_err(|e| diagnose_error(&file, e))?;
     print!("{}", d.text());
     if let Some(p) = &args.json {
-        let text = serde_json::to_string_pretty(&d.report).map_err(anyhow::Error::from)?;
-        write_atomic(p, format!("{text}\n").as_bytes())?;
+        let (text, non_finite) = crate::output::json::to_report_json(&d.report)?;
+        write_atomic(p, text.as_bytes())?;
         println!("report written to {}", p.display());
+        if let Some(n) = crate::output::json::note(p, &non_finite) {
+            eprintln!("{n}");
+        }
     }
     if let Some(p) = &args.plot {
         write_atomic(p, d.plot_svg().as_bytes())?;
@@ -142,7 +145,18 @@ fn read_all(paths: &[PathBuf], opts: &CsvOptions) -> CliResult<Vec<Experiment>> 
         .map(|p| {
             let src = read_source(p)?;
             let name = p.file_name().and_then(|s| s.to_str()).unwrap_or("data");
-            parse_csv(&src.text, name, opts).map_err(|e| data_error(p, &src.text, e))
+            let (exp, infinite) = auv_ident::data::parse_csv_noting(&src.text, name, opts)
+                .map_err(|e| data_error(p, &src.text, e))?;
+            for c in infinite {
+                eprintln!(
+                    "note: {}: {} value(s) of `{}` are infinite (first at line {}); they are missing samples, like empty cells",
+                    p.display(),
+                    c.count,
+                    c.column,
+                    c.first_line
+                );
+            }
+            Ok(exp)
         })
         .collect()
 }

@@ -10,7 +10,7 @@
 use crate::diag::{CliError, CliResult, Diagnostic, Location};
 use crate::load::read_source;
 use crate::output::atomic::write_atomic;
-use auv_ident::data::{CsvOptions, Experiment, parse_csv};
+use auv_ident::data::{CsvOptions, Experiment};
 use auv_ident::drag::{DragFit, fit_drag, parse_drag_csv, quadratic_fit, select};
 use auv_ident::identify::{IdentOptions, Identification, Start, identify};
 use auv_ident::oe::OeParams;
@@ -129,9 +129,12 @@ pub fn execute(args: Args) -> CliResult {
     .map_err(|e| ident_error(&file, e))?;
     print_identification(&args, &data, &id);
     if let Some(p) = &args.json {
-        let text = serde_json::to_string_pretty(&id.report).map_err(anyhow::Error::from)?;
-        write_atomic(p, format!("{text}\n").as_bytes())?;
+        let (text, non_finite) = crate::output::json::to_report_json(&id.report)?;
+        write_atomic(p, text.as_bytes())?;
         println!("report written to {}", p.display());
+        if let Some(n) = crate::output::json::note(p, &non_finite) {
+            eprintln!("{n}");
+        }
     }
     if let (Some(p), Some(v)) = (&args.output, &vehicle) {
         // The vehicle file with the fitted values written in (a current is not part of a
@@ -191,7 +194,18 @@ fn read_all(paths: &[PathBuf], opts: &CsvOptions) -> CliResult<Vec<Experiment>> 
         .map(|p| {
             let src = read_source(p)?;
             let name = p.file_name().and_then(|s| s.to_str()).unwrap_or("data");
-            parse_csv(&src.text, name, opts).map_err(|e| data_error(p, &src.text, e))
+            let (exp, infinite) = auv_ident::data::parse_csv_noting(&src.text, name, opts)
+                .map_err(|e| data_error(p, &src.text, e))?;
+            for c in infinite {
+                eprintln!(
+                    "note: {}: {} value(s) of `{}` are infinite (first at line {}); they are missing samples, like empty cells",
+                    p.display(),
+                    c.count,
+                    c.column,
+                    c.first_line
+                );
+            }
+            Ok(exp)
         })
         .collect()
 }
@@ -444,9 +458,12 @@ fn drag(args: &Args) -> CliResult {
         ));
     }
     if let Some(p) = &args.json {
-        let text = serde_json::to_string_pretty(&report).map_err(anyhow::Error::from)?;
-        write_atomic(p, format!("{text}\n").as_bytes())?;
+        let (text, non_finite) = crate::output::json::to_report_json(&report)?;
+        write_atomic(p, text.as_bytes())?;
         println!("report written to {}", p.display());
+        if let Some(n) = crate::output::json::note(p, &non_finite) {
+            eprintln!("{n}");
+        }
     }
     if let Some(p) = &args.output {
         write_atomic(p, toml_out.as_bytes())?;

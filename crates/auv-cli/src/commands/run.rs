@@ -185,6 +185,17 @@ fn outcome(result: Result<RunInfo, RunError>, scenario: &Path) -> CliResult<RunI
     }
 }
 
+/// An output path that is a directory is an input error (exit 2), found before the run.
+pub fn not_a_directory(dest: &Path) -> CliResult {
+    if dest.is_dir() {
+        return Err(Diagnostic::new(dest, "the output path is a directory")
+            .expected("a file name ending in `.csv` or `.mcap`")
+            .help("name a file in it, e.g. -o DIR/run.csv")
+            .into());
+    }
+    Ok(())
+}
+
 fn describe(s: &Scenario) -> String {
     match s.integrator {
         IntegratorChoice::Rk4 { step_secs } => format!("RK4 h = {step_secs} s"),
@@ -223,6 +234,7 @@ pub fn execute(args: Args) -> CliResult {
             .clone()
             .unwrap_or_else(|| PathBuf::from(format!("{stem}.csv")));
         let format = format_of(&dest)?;
+        not_a_directory(&dest)?;
         let mut file = AtomicFile::create(&dest)?;
         let r = write_run(&mut scenario, format, file.file(), metadata(&loaded), &stop)
             .with_context(|| format!("writing {}", dest.display()))?;
@@ -286,6 +298,7 @@ fn run_steering(args: &Args, loaded: &load::SteeringLoaded) -> CliResult {
             None => return Ok(()),
         }
     } else {
+        not_a_directory(&dest)?;
         let mut file = AtomicFile::create(&dest)?;
         let r = write_csv(
             std::io::BufWriter::with_capacity(1 << 16, file.file()),
