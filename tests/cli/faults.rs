@@ -124,13 +124,17 @@ fn a_full_disk_stops_a_sweep_with_its_rows_whole_and_no_partial_trajectory() {
     let summary = after(&out, "--summary");
     assert_eq!(summary[0], "run,status,initial.psi_deg,x_final,reason");
     let rows = &summary[1..];
-    // Some runs finished before the disk filled, not all; each row whole, in run order
-    // 0, 1, 2, ... and each with its trajectory on disk.
+    // Some runs finished before the disk filled, not all; each row whole, in increasing
+    // run order (a run whose trajectory hit the full disk leaves a gap that --resume
+    // fills), and each with its trajectory on disk.
     assert!(!rows.is_empty() && rows.len() < 120, "{} rows", rows.len());
-    for (i, r) in rows.iter().enumerate() {
+    let mut prev = None;
+    for r in rows {
         let cells: Vec<&str> = r.split(',').collect();
         assert_eq!(cells.len(), 5, "torn row {r:?}");
-        assert_eq!(cells[0], i.to_string());
+        let i: u64 = cells[0].parse().unwrap();
+        assert!(prev.is_none_or(|p| i > p), "rows out of order: {rows:?}");
+        prev = Some(i);
         assert_eq!(cells[1], "ok");
         assert!(cells[3].parse::<f64>().unwrap().is_finite());
         assert!(

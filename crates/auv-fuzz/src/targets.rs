@@ -277,7 +277,13 @@ const SUMMARY_TOKENS: &[&str] = &[
 fn base_dir() -> &'static Path {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
-        let dir = std::env::temp_dir().join(format!("auv-fuzz-{}", std::process::id()));
+        // In memory where there is a tmpfs (the summary target writes a file per case).
+        let tmp = if Path::new("/dev/shm").is_dir() {
+            PathBuf::from("/dev/shm")
+        } else {
+            std::env::temp_dir()
+        };
+        let dir = tmp.join(format!("auv-fuzz-{}", std::process::id()));
         let _ = std::fs::create_dir_all(&dir);
         let _ = std::fs::write(
             dir.join("commands.csv"),
@@ -567,8 +573,15 @@ pub fn data_csv(data: &[u8]) -> Verdict {
         && exp.len() <= 60
     {
         let iopts = auv_ident::identify::IdentOptions {
+            // Five iterations, and a simulation budget of 100,000 blocks of the exact
+            // simulator (the command's 50 M lets a fit on data with a spike of 1e19 take
+            // a minute; the work is bounded, not a hang, but a fuzz case must be short).
             oe: auv_ident::oe::OeParams {
                 max_iterations: 5,
+                step_control: auv_core::integrate::StepControl {
+                    max_steps: 100_000,
+                    ..auv_ident::sim::default_step_control()
+                },
                 ..Default::default()
             },
             ..Default::default()

@@ -297,6 +297,21 @@ fn check_room(
     Ok(())
 }
 
+/// Removes the temporary files ([`AtomicFile`]'s `.NAME.XXXXXX.partial`) that a process
+/// killed while writing left in `dir` (best effort).
+fn remove_partials(dir: &Path) {
+    let Ok(rd) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for e in rd.flatten() {
+        let name = e.file_name();
+        let name = name.to_string_lossy();
+        if name.starts_with('.') && name.ends_with(".partial") && e.path().is_file() {
+            let _ = std::fs::remove_file(e.path());
+        }
+    }
+}
+
 /// Writes `bytes` to `f` as far as it goes: the number of bytes written, and the error that
 /// stopped it (a full disk part way through).
 fn write_some(f: &mut File, bytes: &[u8]) -> (usize, std::io::Result<()>) {
@@ -469,6 +484,9 @@ pub fn execute(args: Args) -> CliResult {
                 .into());
         }
         seed = meta.seed;
+        // Temporary files of writes a hard kill interrupted.
+        remove_partials(&dir);
+        remove_partials(&dir.join("runs"));
         let done = read_done(&summary_path, &head, runs)?;
         let n = done.len();
         (done, n)
