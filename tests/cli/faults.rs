@@ -266,3 +266,106 @@ fn a_sweep_killed_at_random_moments_and_resumed_equals_an_uninterrupted_one() {
             .all(|f| !f.contains(".partial"))
     );
 }
+
+/// Writes a scenario text into `dir`.
+fn write_scenario(dir: &Path, name: &str, text: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p.to_str().unwrap().to_string()
+}
+
+#[test]
+fn requests_too_large_to_meet_are_refused_before_any_work_with_the_key_and_size() {
+    let work = tempfile::tempdir().unwrap();
+    let d = work.path();
+    // The two aborts: 1e12 s (1e14 RK4 steps), and 1e9 Hz for 100 s (1e11 rows).
+    let long = write_scenario(
+        d,
+        "long.toml",
+        "vehicle = \"remus100\"\nduration_secs = 1e12\n",
+    );
+    let fast = write_scenario(
+        d,
+        "fast.toml",
+        "vehicle = \"remus100\"\nduration_secs = 100\n[output]\nrate_hz = 1e9\n",
+    );
+    for (sc, field, size) in [
+        (&long, "integrator.step_secs", "1.000e14"),
+        (&fast, "output.rate_hz", "100000000001 output samples"),
+    ] {
+        for cmd in [
+            vec!["run", sc.as_str(), "-o", "x.csv"],
+            vec!["sweep", sc.as_str(), "--runs", "3", "-o", "sw"],
+        ] {
+            let o = run_in(d, &cmd);
+            let e = stderr(&o);
+            assert_eq!(o.status.code(), Some(2), "{cmd:?}: {e}");
+            assert!(
+                e.contains(&format!("field: {field}")) && e.contains(size),
+                "{e}"
+            );
+        }
+    }
+    // --max-samples raises the limit: 1e7 + 1 rows at the default is refused, not at 2e7.
+    let ten_m = write_scenario(
+        d,
+        "tenm.toml",
+        "vehicle = \"remus100\"\nduration_secs = 1e6\n[integrator]\nmethod = \"rk45\"\n[output]\nrate_hz = 10\n",
+    );
+    let o = run_in(d, &["run", &ten_m, "-o", "y.csv"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("more than the limit of 10000000"),
+        "{}",
+        stderr(&o)
+    );
+    // A sweep whose trajectories cannot fit on this disk: 1e6 runs of 10,001 rows.
+    let traj = write_scenario(
+        d,
+        "traj.toml",
+        "vehicle = \"remus100\"\nduration_secs = 1000\n[output]\nrate_hz = 10\n",
+    );
+    let o = run_in(
+        d,
+        &[
+            "sweep",
+            &traj,
+            "--runs",
+            "100000000",
+            "--trajectories",
+            "csv",
+            "-o",
+            "big",
+        ],
+    );
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains("would not fit on disk") && e.contains("field: --trajectories"),
+        "{e}"
+    );
+    // Nothing was written by any of these.
+    let mut names = files(d);
+    names.sort();
+    assert_eq!(names, ["fast.toml", "long.toml", "tenm.toml", "traj.toml"]);
+}
+
+#[test]
+fn a_10_gb_data_file_is_refused_clearly_before_it_is_read() {
+    let work = tempfile::tempdir().unwrap();
+    let big = work.path().join("big.csv");
+    // A sparse file: 10 GB long, no blocks on disk.
+    let f = std::fs::File::create(&big).unwrap();
+    f.set_len(10_000_000_000).unwrap();
+    let t0 = std::time::Instant::now();
+    let o = run_in(work.path(), &["ident", "big.csv", "--model", "steering"]);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains("the file is 10.0 GB, more than auv reads into memory"),
+        "{e}"
+    );
+    assert!(e.contains("help: split the data"), "{e}");
+    // Refused from its size, not after reading it.
+    assert!(t0.elapsed() < Duration::from_secs(20));
+}

@@ -64,8 +64,8 @@ pub struct Args {
     /// No progress bar or summary line.
     #[arg(short, long)]
     pub quiet: bool,
-    /// With `--trajectories`: most output samples (rows) of one run's trajectory; more is
-    /// refused before the sweep starts.
+    /// Most output samples of one run (each goes through the metrics, and with
+    /// `--trajectories` to a file); more is refused before the sweep starts.
     #[arg(long, default_value_t = auv_core::scenario::build::DEFAULT_MAX_SAMPLES)]
     pub max_samples: u64,
 }
@@ -248,8 +248,8 @@ pub fn read_done(path: &Path, expected_header: &str, runs: u64) -> CliResult<Don
     Ok(Done(done))
 }
 
-/// Refuses, before anything is written, a sweep that cannot fit: a trajectory of more than
-/// `--max-samples` rows, or summary rows and trajectories of the `todo` runs beyond the free
+/// Refuses, before anything is written, a sweep that cannot fit: runs of more than
+/// `--max-samples` samples, or summary rows and trajectories of the `todo` runs beyond the free
 /// space of the output directory's file system.
 fn check_room(
     args: &Args,
@@ -265,10 +265,11 @@ fn check_room(
     let row_bytes = 24.0 * (3 + plan.dispersed.len() + plan.metrics.len()) as f64;
     let mut need = row_bytes * todo as f64;
     let mut what = format!("{todo} summary rows");
+    // Every sample of every run goes through the metrics (and to the trajectory).
+    nominal
+        .check_samples(args.max_samples)
+        .map_err(|e| loaded.spec_error(&e))?;
     if let Some(fmt) = traj {
-        nominal
-            .check_samples(args.max_samples)
-            .map_err(|e| loaded.spec_error(&e))?;
         let per_run = trajectory_bytes(&nominal, fmt, &metadata(loaded))?;
         need += per_run * todo as f64;
         what = format!(
