@@ -678,7 +678,7 @@ pub fn summary(data: &[u8]) -> Verdict {
                     after.len()
                 ));
             }
-            if (0..1000).filter(|&i| done.contains(i)).count() as u64 != done.len() {
+            if (0..1000).filter(|&i| done.contains(i)).count() as u64 != done.count() {
                 return Verdict::Finding("a done run index is not below --runs".into());
             }
             Verdict::Accepted

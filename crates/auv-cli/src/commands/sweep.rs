@@ -143,7 +143,7 @@ impl Done {
     }
 
     /// Number of runs done.
-    pub fn len(&self) -> u64 {
+    pub fn count(&self) -> u64 {
         self.0.len() as u64
     }
 }
@@ -489,7 +489,7 @@ pub fn execute(args: Args) -> CliResult {
         remove_partials(&dir);
         remove_partials(&dir.join("runs"));
         let done = read_done(&summary_path, &head, runs)?;
-        let n = done.len();
+        let n = done.count();
         (done, n)
     } else {
         if summary_path.exists() {
