@@ -29,6 +29,10 @@ pub struct Args {
     /// Print nothing but errors.
     #[arg(short, long)]
     pub quiet: bool,
+    /// Most output samples (rows) a run may write; a scenario asking for more is refused
+    /// before anything runs.
+    #[arg(long, default_value_t = auv_core::scenario::build::DEFAULT_MAX_SAMPLES)]
+    pub max_samples: u64,
 }
 
 /// Output formats.
@@ -181,6 +185,17 @@ fn outcome(result: Result<RunInfo, RunError>, scenario: &Path) -> CliResult<RunI
     }
 }
 
+/// An output path that is a directory is an input error (exit 2), found before the run.
+pub fn not_a_directory(dest: &Path) -> CliResult {
+    if dest.is_dir() {
+        return Err(Diagnostic::new(dest, "the output path is a directory")
+            .expected("a file name ending in `.csv` or `.mcap`")
+            .help("name a file in it, e.g. -o DIR/run.csv")
+            .into());
+    }
+    Ok(())
+}
+
 fn describe(s: &Scenario) -> String {
     match s.integrator {
         IntegratorChoice::Rk4 { step_secs } => format!("RK4 h = {step_secs} s"),
@@ -196,6 +211,9 @@ pub fn execute(args: Args) -> CliResult {
         load::Runnable::Steering(s) => return run_steering(&args, &s),
     };
     let mut scenario = loaded.scenario()?;
+    scenario
+        .check_samples(args.max_samples)
+        .map_err(|e| loaded.spec_error(&e))?;
     let stem = loaded.spec.name.clone().unwrap_or_else(|| {
         args.scenario
             .file_stem()
@@ -216,6 +234,7 @@ pub fn execute(args: Args) -> CliResult {
             .clone()
             .unwrap_or_else(|| PathBuf::from(format!("{stem}.csv")));
         let format = format_of(&dest)?;
+        not_a_directory(&dest)?;
         let mut file = AtomicFile::create(&dest)?;
         let r = write_run(&mut scenario, format, file.file(), metadata(&loaded), &stop)
             .with_context(|| format!("writing {}", dest.display()))?;
@@ -235,7 +254,7 @@ pub fn execute(args: Args) -> CliResult {
             dest.display(),
             info.samples,
             scenario.columns.len(),
-            scenario.sample_times.last().copied().unwrap_or(0.0),
+            scenario.sample_times.last(),
             elapsed.as_secs_f64() * 1e3,
             describe(&scenario),
             info.stats.steps_accepted,
@@ -250,6 +269,9 @@ pub fn execute(args: Args) -> CliResult {
 fn run_steering(args: &Args, loaded: &load::SteeringLoaded) -> CliResult {
     use auv_core::scenario::subsystem::STEERING_COLUMNS;
     let mut scenario = loaded.scenario()?;
+    scenario
+        .check_samples(args.max_samples)
+        .map_err(|e| loaded.spec_error(&e))?;
     let stem = loaded.spec.name.clone().unwrap_or_else(|| {
         args.scenario
             .file_stem()
@@ -276,6 +298,7 @@ fn run_steering(args: &Args, loaded: &load::SteeringLoaded) -> CliResult {
             None => return Ok(()),
         }
     } else {
+        not_a_directory(&dest)?;
         let mut file = AtomicFile::create(&dest)?;
         let r = write_csv(
             std::io::BufWriter::with_capacity(1 << 16, file.file()),
@@ -300,7 +323,7 @@ fn run_steering(args: &Args, loaded: &load::SteeringLoaded) -> CliResult {
             info.samples,
             names.len(),
             loaded.vehicle_src.path.display(),
-            scenario.sample_times.last().copied().unwrap_or(0.0),
+            scenario.sample_times.last(),
             started.elapsed().as_secs_f64() * 1e3,
             info.stats.steps_accepted,
         );
