@@ -41,7 +41,10 @@ fn report_times(d: &Diagnosis) {
             let what = match &c.outcome {
                 Outcome::NotApplicable(_) => "not applicable",
                 Outcome::Failed(_) => "fit failed",
-                Outcome::Fitted(f) if r.accepted == Some(c.effect) && f.significant => "accepted",
+                Outcome::Fitted(f) if r.accepted.as_ref() == Some(&c.label()) && f.significant => {
+                    "accepted"
+                }
+                Outcome::Screened(_) => "screened out",
                 Outcome::Fitted(_) => "fitted",
             };
             println!("    {:<22} {:>7.3} s  {what}", c.effect, c.seconds);

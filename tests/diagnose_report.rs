@@ -37,7 +37,7 @@ fn two_effects_are_found_in_turn() {
         let f = d.report.findings.iter().find(|f| f.effect == e).unwrap();
         *f.params.get(p).unwrap()
     };
-    assert!((get("actuator_saturation", "delta_max") - 0.15).abs() < 0.003);
+    assert!((get("actuator_saturation", "delta_r_max") - 0.15).abs() < 0.003);
     assert!((get("ocean_current", "V_c") - 0.12).abs() < 0.012);
     assert!((get("ocean_current", "beta_c") - (-1.2)).abs() < 0.08);
     // Gains add up to extended - nominal, per channel.
@@ -89,8 +89,18 @@ fn report_json_has_the_formats_keys_and_renders() {
             .map(|k| k.as_str())
             .collect();
         k.sort();
-        assert_eq!(k, vec!["fit_percent", "params"]);
+        assert_eq!(
+            k,
+            vec![
+                "fit_percent",
+                "intervals_95",
+                "params",
+                "plausibility",
+                "std_errors"
+            ]
+        );
         assert!(json[part]["fit_percent"]["r"].is_number());
+        assert_eq!(json[part]["plausibility"]["passed"], true, "{part}");
     }
     // Parameter order is the model's (in the text: serde_json's Value sorts keys).
     let text = serde_json::to_string(&d.report).unwrap();
@@ -101,7 +111,7 @@ fn report_json_has_the_formats_keys_and_renders() {
         "\"a22\"",
         "\"b1\"",
         "\"b2\"",
-        "\"delta_0\"",
+        "\"delta_r_0\"",
     ]
     .iter()
     .map(|k| text.rfind(k).unwrap())
@@ -112,12 +122,35 @@ fn report_json_has_the_formats_keys_and_renders() {
     k.sort();
     assert_eq!(
         k,
-        vec!["effect", "evidence", "params", "validation_fit_gain"]
+        vec![
+            "actuator",
+            "description",
+            "effect",
+            "evidence",
+            "intervals_95",
+            "params",
+            "std_errors",
+            "validation_fit_gain"
+        ]
     );
     assert_eq!(f["effect"], "control_offset");
-    assert!(f["params"]["delta_0"].as_f64().unwrap() > 0.0);
+    // The finding names its actuator, in the JSON and in words.
+    assert_eq!(f["actuator"], "delta_r");
+    assert!(
+        f["description"]
+            .as_str()
+            .unwrap()
+            .starts_with("rudder zero offset +"),
+        "{}",
+        f["description"]
+    );
+    // The interval of the offset holds its value.
+    let iv = &f["intervals_95"]["delta_r_0"];
+    let v = f["params"]["delta_r_0"].as_f64().unwrap();
+    assert!(iv[0].as_f64().unwrap() < v && v < iv[1].as_f64().unwrap());
+    assert!(f["params"]["delta_r_0"].as_f64().unwrap() > 0.0);
     assert!(f["validation_fit_gain"]["v"].as_f64().unwrap() > 0.0);
-    assert!(json["extended"]["params"]["delta_0"].is_number());
+    assert!(json["extended"]["params"]["delta_r_0"].is_number());
     assert!(
         json["symptoms"]
             .as_array()
@@ -134,7 +167,8 @@ fn report_json_has_the_formats_keys_and_renders() {
         "control_offset",
         "ACCEPTED",
         "held-out fit, percent",
-        "delta_0 =",
+        "delta_r_0 =",
+        "control_offset (rudder): rudder zero offset +",
     ] {
         assert!(text.contains(needle), "{needle} missing from\n{text}");
     }

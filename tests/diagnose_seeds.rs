@@ -157,6 +157,6 @@ fn matsya_direction_dependent_surge_drag() {
     );
     // Backward drag is 5-13% above forward over 0.1-0.5 m/s, so the gain ratio
     // (1 + k) / (1 - k) is 1.05-1.13: k between 0.025 and 0.06, positive (forward stronger).
-    let k = *r.findings[0].params.get("k_asym").unwrap();
+    let k = *r.findings[0].params.get("k_asym_tau").unwrap();
     assert!((0.015..0.08).contains(&k), "k_asym = {k}\n{}", d.text());
 }

@@ -142,7 +142,7 @@ fn actuator_saturation() {
         15,
     );
     let p = names_only(&d, "actuator_saturation");
-    close(&p, "delta_max", 0.15, 0.01);
+    close(&p, "delta_r_max", 0.15, 0.01);
 }
 
 #[test]
@@ -155,7 +155,7 @@ fn actuator_delay() {
         16,
     );
     let p = names_only(&d, "actuator_delay");
-    close(&p, "tau_d", 0.6, 0.03);
+    close(&p, "tau_d_delta_r", 0.6, 0.03);
 }
 
 #[test]
@@ -168,7 +168,7 @@ fn control_offset() {
         17,
     );
     let p = names_only(&d, "control_offset");
-    close(&p, "delta_0", 0.02, 0.03);
+    close(&p, "delta_r_0", 0.02, 0.03);
 }
 
 #[test]
@@ -194,7 +194,7 @@ fn thrust_asymmetry() {
         19,
     );
     let p = names_only(&d, "thrust_asymmetry");
-    close(&p, "k_asym", 0.2, 0.03);
+    close(&p, "k_asym_delta_r", 0.2, 0.03);
 }
 
 #[test]

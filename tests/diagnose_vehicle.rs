@@ -53,6 +53,10 @@ fn rudder_program(t: &[f64], rng: &mut SplitMix64) -> Vec<f64> {
 }
 
 fn trial(truth: &Vehicle, seed: u64, secs: f64) -> Experiment {
+    trial_offset(truth, seed, secs, 0.0)
+}
+
+fn trial_offset(truth: &Vehicle, seed: u64, secs: f64, offset_rad: f64) -> Experiment {
     let mut rng = SplitMix64::new(seed);
     let n = (secs * 2.0) as usize;
     let t = jittered_times(n, 0.5, 0.3, &mut rng);
@@ -64,8 +68,8 @@ fn trial(truth: &Vehicle, seed: u64, secs: f64) -> Experiment {
     );
     // Actuators at rest at their first commands (as the model's initial state assumes).
     x0[12] = 20.0;
-    x0[13] = rudder[0];
-    vehicle_gen::remus_record("remus", truth, &t, rudder, x0, &mut rng)
+    x0[13] = rudder[0] + offset_rad;
+    vehicle_gen::remus_record_offset("remus", truth, &t, rudder, offset_rad, x0, &mut rng)
 }
 
 #[test]
@@ -101,4 +105,35 @@ fn remus_in_a_current_is_diagnosed_as_ocean_current() {
         let g = *f.validation_fit_gain.get(c).unwrap();
         assert!(g > 5.0, "{c} gains {g} pp\n{text}");
     }
+}
+
+/// A rudder zero offset of 1.5 deg (issue 14's table: it was fitted on the propeller `n`, the
+/// model's first input, and named nothing). It must be named on the rudder, within 10%.
+#[test]
+fn remus_rudder_offset_is_named_on_the_rudder() {
+    let file = remus_file();
+    let truth = Vehicle::new(&file).unwrap();
+    let offset = 1.5f64.to_radians();
+    let train = trial_offset(&truth, 33, 240.0, offset);
+    let valid = trial_offset(&truth, 34, 120.0, offset);
+    let vehicle = VehicleFile::new(file, &["damping.linear.N_r"], &[]).unwrap();
+    let opts = DiagnoseOptions {
+        model: "remus100".into(),
+        vehicle: Some(vehicle),
+        ..DiagnoseOptions::default()
+    };
+    let d = diagnose(&[train], Some(&[valid]), &opts).expect("diagnosis runs");
+    let text = d.text();
+    eprintln!("{text}");
+    let r = &d.report;
+    assert_eq!(r.effects(), vec!["control_offset"], "{text}");
+    let f = &r.findings[0];
+    assert_eq!(f.actuator.as_deref(), Some("delta_r"));
+    let v = *f.params.get("delta_r_0").unwrap();
+    assert!((v - offset).abs() < 0.1 * offset, "delta_r_0 {v}\n{text}");
+    assert!(
+        f.description.starts_with("rudder zero offset +1."),
+        "{}",
+        f.description
+    );
 }

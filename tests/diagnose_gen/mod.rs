@@ -56,6 +56,23 @@ pub struct Hidden {
     pub roll: Option<(f64, f64)>,
 }
 
+/// When the commands switch, against the logged rows.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub enum Sampling {
+    /// The autopilot decides at each (jittered: 30%, cumulative) sample instant and the
+    /// row logs that decision: a switch is exactly at its row.
+    #[default]
+    Rows,
+    /// The autopilot decides on its own clock (`k dt`); the rows are taken at `k dt` jittered
+    /// by up to `jitter dt` either way and log the command in effect. A switch then
+    /// appears in the log at the first row after it: on time when the row is late, one
+    /// interval late when it is early (issue 13's records).
+    Clock {
+        /// Largest row offset from the clock, in sample intervals (0.2: +-20%).
+        jitter: f64,
+    },
+}
+
 /// The truth: lumped steering plus hidden effects.
 #[derive(Debug, Clone)]
 pub struct Truth {
@@ -65,6 +82,8 @@ pub struct Truth {
     pub u0: f64,
     /// Hidden effects.
     pub hidden: Hidden,
+    /// Command timing against the rows.
+    pub sampling: Sampling,
 }
 
 impl Truth {
@@ -74,7 +93,33 @@ impl Truth {
             steering: auv_ident::test_models::reference_steering(),
             u0: 1.5,
             hidden,
+            sampling: Sampling::Rows,
         }
+    }
+
+    /// The steering of issue 13's records (time constants of about 1 s: modes at -0.62 and
+    /// -1.48 1/s) at 1.5 m/s, with `hidden`.
+    pub fn issue13(hidden: Hidden) -> Self {
+        Self {
+            steering: Steering {
+                u0: Some(1.5),
+                a11: -0.9,
+                a12: -1.1,
+                a21: -0.25,
+                a22: -1.2,
+                b1: 0.25,
+                b2: -1.0,
+            },
+            u0: 1.5,
+            hidden,
+            sampling: Sampling::Rows,
+        }
+    }
+
+    /// The same truth with another command timing.
+    pub fn sampled(mut self, sampling: Sampling) -> Self {
+        self.sampling = sampling;
+        self
     }
 
     /// HUGIN 4500 (seed 001 eq. 30, the Gauss-Newton estimate) at 1.9 m/s with `hidden`.
@@ -97,6 +142,7 @@ impl Truth {
             },
             u0: 1.9,
             hidden,
+            sampling: Sampling::Rows,
         }
     }
 
@@ -227,12 +273,28 @@ impl Default for Noise {
     }
 }
 
-/// A record: `secs` seconds at nominal `dt` (jitter 30%), the schedule of `seed`, commands
-/// up to `amp` rad. Columns `u v r psi delta_r` (and `p phi` when the roll coupling is on).
+/// A record: `secs` seconds at nominal `dt` (the truth's [`Sampling`]), the schedule of
+/// `seed`, commands up to `amp` rad. Columns `u v r psi delta_r` (and `p phi` when the roll
+/// coupling is on).
 pub fn record(truth: &Truth, seed: u64, secs: f64, dt: f64, amp: f64, noise: Noise) -> Experiment {
     let mut rng = SplitMix64::new(seed);
     let n = (secs / dt) as usize;
-    let t = jittered_times(n, dt, 0.3, &mut rng);
+    // Row times, and the autopilot's decision times.
+    let (t, decisions) = match truth.sampling {
+        Sampling::Rows => {
+            let t = jittered_times(n, dt, 0.3, &mut rng);
+            (t.clone(), t)
+        }
+        Sampling::Clock { jitter } => {
+            let t: Vec<f64> = (0..n)
+                .map(|k| {
+                    let e = jitter * dt * (2.0 * rng.uniform() - 1.0);
+                    if k == 0 { 0.0 } else { k as f64 * dt + e }
+                })
+                .collect();
+            (t, (0..n).map(|k| k as f64 * dt).collect::<Vec<f64>>())
+        }
+    };
     let legs = schedule(seed, secs, amp);
     let speeds = [truth.u0, 0.8 * truth.u0, 1.15 * truth.u0];
     let mut x = X::zeros();
@@ -246,69 +308,75 @@ pub fn record(truth: &Truth, seed: u64, secs: f64, dt: f64, amp: f64, noise: Noi
     let mut integ = Dopri5::<X>::dopri5(control, &x);
     let mut states = Vec::with_capacity(n);
     let mut cmds = Vec::with_capacity(n);
-    let mut u_cmds = Vec::with_capacity(n);
+    // Decisions so far: (time, rudder command, speed set-point).
+    let mut decided: Vec<(f64, f64, f64)> = Vec::with_capacity(decisions.len());
     let (mut leg, mut leg_start, mut leg_psi) = (0usize, 0.0, x[2]);
     let mut zz_sign = 1.0;
     let mut step_level = 0.0;
     let mut next_step = 0.0;
     let b2s = truth.steering.b2.signum();
     let tau = truth.hidden.delay.unwrap_or(0.0);
-    for k in 0..n {
-        let tk = t[k];
-        while leg + 1 < legs.len() && tk - leg_start > leg_secs(&legs[leg]) {
-            leg_start += leg_secs(&legs[leg]);
-            leg += 1;
-            leg_psi = x[2];
+    // Events in time order, a decision before a row at the same instant.
+    let mut events: Vec<(f64, bool)> = decisions
+        .iter()
+        .map(|&d| (d, true))
+        .chain(t.iter().map(|&r| (r, false)))
+        .collect();
+    events.sort_by(|a, b| a.0.total_cmp(&b.0).then(b.1.cmp(&a.1)));
+    let mut tt = 0.0;
+    for (te, is_decision) in events {
+        // Integrate to the event; the delayed command switches at each decision + tau.
+        if te > tt {
+            let mut cuts: Vec<f64> = decided
+                .iter()
+                .map(|d| d.0 + tau)
+                .filter(|&s| s > tt + 1e-12 && s < te - 1e-12)
+                .collect();
+            cuts.push(te);
+            for cut in cuts {
+                let q = tt + 1e-12 - tau;
+                let j = decided.partition_point(|d| d.0 <= q + 1e-12);
+                let d = decided[j.saturating_sub(1)];
+                let piece = Piece {
+                    cmd: d.1,
+                    u_cmd: decided.last().map_or(truth.u0, |l| l.2),
+                };
+                integ
+                    .solve_to(truth, &mut tt, &mut x, &piece, cut)
+                    .expect("truth integrates");
+            }
         }
-        let cmd = match legs[leg] {
-            Leg::ZigZag { amp, switch, .. } => {
-                // The turn goes the way of b2 * cmd.
-                if b2s * zz_sign * (x[2] - leg_psi) > switch {
-                    zz_sign = -zz_sign;
+        if is_decision {
+            while leg + 1 < legs.len() && te - leg_start > leg_secs(&legs[leg]) {
+                leg_start += leg_secs(&legs[leg]);
+                leg += 1;
+                leg_psi = x[2];
+            }
+            let cmd = match legs[leg] {
+                Leg::ZigZag { amp, switch, .. } => {
+                    // The turn goes the way of b2 * cmd.
+                    if b2s * zz_sign * (x[2] - leg_psi) > switch {
+                        zz_sign = -zz_sign;
+                    }
+                    zz_sign * amp
                 }
-                zz_sign * amp
-            }
-            Leg::Turn { rudder, .. } => rudder,
-            Leg::Heading { offset, .. } => {
-                let e = x[2] - (leg_psi + offset);
-                (-(0.6 * e + 1.5 * x[1]) / truth.steering.b2).clamp(-amp, amp)
-            }
-            Leg::Steps { amp, .. } => {
-                if tk >= next_step {
-                    step_level = rng.range(-amp, amp);
-                    next_step = tk + rng.range(3.0, 10.0);
+                Leg::Turn { rudder, .. } => rudder,
+                Leg::Heading { offset, .. } => {
+                    let e = x[2] - (leg_psi + offset);
+                    (-(0.6 * e + 1.5 * x[1]) / truth.steering.b2).clamp(-amp, amp)
                 }
-                step_level
-            }
-        };
-        let u_cmd = speeds[(leg / 2) % 3];
-        states.push(x);
-        cmds.push(cmd);
-        u_cmds.push(u_cmd);
-        if k + 1 == n {
-            break;
-        }
-        // Integrate to the next sample; the delayed command switches at t_j + tau.
-        let t_next = t[k + 1];
-        let mut tt = tk;
-        let cmd_at = |s: f64| -> f64 {
-            let q = s - tau;
-            let j = t[..=k].partition_point(|&tj| tj <= q + 1e-12);
-            if j == 0 { cmds[0] } else { cmds[j - 1] }
-        };
-        let mut cuts: Vec<f64> = (0..=k)
-            .map(|j| t[j] + tau)
-            .filter(|&s| s > tk + 1e-12 && s < t_next - 1e-12)
-            .collect();
-        cuts.push(t_next);
-        for cut in cuts {
-            let piece = Piece {
-                cmd: cmd_at(tt + 1e-12),
-                u_cmd,
+                Leg::Steps { amp, .. } => {
+                    if te >= next_step {
+                        step_level = rng.range(-amp, amp);
+                        next_step = te + rng.range(3.0, 10.0);
+                    }
+                    step_level
+                }
             };
-            integ
-                .solve_to(truth, &mut tt, &mut x, &piece, cut)
-                .expect("truth integrates");
+            decided.push((te, cmd, speeds[(leg / 2) % 3]));
+        } else {
+            states.push(x);
+            cmds.push(decided.last().map_or(0.0, |d| d.1));
         }
     }
     let h = &truth.hidden;

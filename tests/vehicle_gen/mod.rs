@@ -42,9 +42,23 @@ pub fn remus_record(
     x0: SVector<f64, 20>,
     rng: &mut SplitMix64,
 ) -> Experiment {
+    remus_record_offset(name, truth, t, rudder, 0.0, x0, rng)
+}
+
+/// [`remus_record`] with the rudder actuated at `rudder + offset_rad` while the logged
+/// command is `rudder` (a rudder zero offset hidden in the data).
+pub fn remus_record_offset(
+    name: &str,
+    truth: &Vehicle,
+    t: &[f64],
+    rudder: Vec<f64>,
+    offset_rad: f64,
+    x0: SVector<f64, 20>,
+    rng: &mut SplitMix64,
+) -> Experiment {
     let mut inputs = vec![vec![0.0; t.len()]; 8];
     inputs[0] = vec![20.0; t.len()];
-    inputs[1] = rudder.clone();
+    inputs[1] = rudder.iter().map(|d| d + offset_rad).collect();
     let x = simulate_core(truth, t, &inputs, x0).expect("truth simulates");
     let mut names = [""; 20];
     let mut sigma = [0.0; 20];

@@ -132,6 +132,30 @@ impl Actuator {
         }
     }
 
+    /// The first-order time constant of the state, s.
+    pub fn time_constant_s(&self) -> f64 {
+        match self {
+            Actuator::Thruster(t) => t.time_constant_s,
+            Actuator::Fin(f) => f.time_constant_s,
+        }
+    }
+
+    /// [`Actuator::state_rate`] with the time constant `tc_s` (s) in place of the
+    /// actuator's own: `a' = (clamp(c) - a) / tc`, rate-limited.
+    #[inline(always)]
+    pub fn state_rate_with<T: Real>(&self, a: T, c: T, tc_s: T) -> T {
+        let (lim, rl) = match self {
+            Actuator::Thruster(t) => (t.n_max_rps, t.rate_limit),
+            Actuator::Fin(f) => (f.delta_max_rad, f.rate_limit),
+        };
+        let rate = (c.clamp_re(-lim, lim) - a) / tc_s;
+        if rl.is_finite() {
+            rate.clamp_re(-rl, rl)
+        } else {
+            rate
+        }
+    }
+
     /// The allocation column: generalized force per unit thrust (N) or lift (N).
     pub fn allocation_column(&self) -> [f64; 6] {
         let (r, d) = match self {

@@ -41,6 +41,12 @@ impl RestoringTerms {
         }
     }
 
+    /// The terms of a net weight `net_n` (`W - B`, N) and moment arm `arm_nm`
+    /// (`W r_g - B r_b`, N m): e.g. the change of `g` per unit change of one parameter.
+    pub const fn from_parts(net_n: f64, arm_nm: [f64; 3]) -> Self {
+        Self { net_n, arm_nm }
+    }
+
     /// `g(eta)` from the down direction `k` in body axes.
     #[inline(always)]
     pub fn g<T: Real>(&self, k: &[T; 3]) -> [T; 6] {

@@ -48,32 +48,43 @@
 //! The library does no I/O: the report serialises to the JSON of FORMATS.md, renders as text,
 //! and plots to an SVG string.
 
+pub mod chain;
 pub mod effect;
 pub mod effects;
 mod input_law;
 pub mod nominal;
+pub mod plausibility;
 pub mod plot;
+pub mod profile;
 pub mod report;
 pub mod search;
 pub mod symptoms;
+pub mod timing;
+pub mod words;
 pub mod wrap;
 
-pub use effect::{CandidateFit, Context, Effect, Signature};
+pub use effect::{CandidateFit, Context, Effect, Label, Signature, VehicleParamSpec};
 pub use effects::{all_effects, effect_by_name};
 pub use report::{DiagnosisReport, Finding, ModelSummary};
 pub use search::{Candidate, Chain, Fitted, HeldOut, Outcome, Stage};
 pub use symptoms::ChannelSymptoms;
+pub use words::actuator_words;
 pub use wrap::DynModel;
 
 use crate::data::Experiment;
 use crate::error::{Error, Result};
 use crate::identify::Start;
+use crate::model::OeModel;
 use crate::models::{NamedModel, VehicleFile};
 use crate::oe::{self, OeParams, TerminationReason};
 use auv_core::integrate::StepControl;
 use search::{FitSettings, held_out, round, train_residuals};
 use std::sync::Arc;
 use std::time::Instant;
+
+/// Models with at least this many states are costly to integrate: their candidates are
+/// screened before they are fitted ([`search::round`]).
+pub const SCREEN_STATES: usize = 8;
 
 /// When a candidate counts as significant (see the module documentation for the reasons).
 #[derive(Debug, Clone, PartialEq)]
@@ -125,6 +136,9 @@ pub struct DiagnoseOptions {
     pub threads: usize,
     /// Output-error settings (the weights are replaced by the fixed noise levels).
     pub oe: OeParams,
+    /// Place the command switches inside their sample intervals when the commands are
+    /// logged in the state rows ([`timing`]); `false` simulates them at the rows.
+    pub command_timing: bool,
 }
 
 impl Default for DiagnoseOptions {
@@ -139,6 +153,7 @@ impl Default for DiagnoseOptions {
             thresholds: Thresholds::default(),
             max_findings: 4,
             threads: 0,
+            command_timing: true,
             oe: OeParams {
                 max_iterations: 40,
                 // A relative decrease of 1e-6 of a cost of thousands is far below the BIC
@@ -178,13 +193,13 @@ impl DiagnoseOptions {
 #[derive(Clone)]
 pub struct Round {
     /// Effects accepted before this round.
-    pub accepted_before: Vec<&'static str>,
+    pub accepted_before: Vec<Label>,
     /// Symptoms of the current model on the held-out data.
     pub symptoms: Vec<ChannelSymptoms>,
     /// Every candidate, in the order of the effect list.
     pub candidates: Vec<Candidate>,
     /// The candidate accepted in this round, if any.
-    pub accepted: Option<&'static str>,
+    pub accepted: Option<Label>,
     /// Wall time of the round, s.
     pub seconds: f64,
 }
@@ -282,6 +297,10 @@ pub fn diagnose(
     named.check_columns(&valid)?;
     let (start, _method) = nominal::start(&named, &train, &opts.start);
     named.set_start(&start)?;
+    let vehicle = match &named {
+        NamedModel::Vehicle(v) => Some((**v).clone()),
+        _ => None,
+    };
     let nominal_model = nominal::dyn_model(named);
     let outputs = nominal_model.outputs();
     let sigma = noise_levels(&outputs, &train);
@@ -291,19 +310,34 @@ pub fn diagnose(
     } else {
         opts.threads
     };
-    let settings = FitSettings {
+    let base = opts.model.as_str();
+    let mut settings = FitSettings {
         oe: &settings_oe,
         sigma: &sigma,
         thresholds: &opts.thresholds,
         threads,
+        base,
+        reference: None,
+        nominal: (&[], &[]),
+        screen: nominal_model.states().len() >= SCREEN_STATES,
     };
-    // 1. Nominal fit.
-    let fit = oe::fit(
-        &*nominal_model,
-        &train,
-        &start,
-        settings.oe_params(&*nominal_model, Vec::new()),
-    )?;
+    // 1. Nominal fit, checked against the model at its start values. A start that fails (a
+    //    misspecified model can leave the fit rank-deficient on its way) is followed by the
+    //    affine equation-error start and the model's neutral values; the first error is
+    //    reported when all fail.
+    let nominal_oe = settings.oe_params(&*nominal_model, Vec::new());
+    let affine = nominal::affine_start(&nominal_model, &train);
+    let mut fit = oe::fit(&*nominal_model, &train, &start, nominal_oe.clone());
+    if fit.is_err() {
+        let neutral = oe::default_start(&*nominal_model);
+        for s in affine.iter().chain(std::iter::once(&neutral)) {
+            if let Ok(f) = oe::fit(&*nominal_model, &train, s, nominal_oe.clone()) {
+                fit = Ok(f);
+                break;
+            }
+        }
+    }
+    let fit = fit?;
     let held = held_out(
         &*nominal_model,
         &fit.params,
@@ -311,34 +345,122 @@ pub fn diagnose(
         &sigma,
         &opts.oe.step_control,
     )?;
-    let affine = nominal::affine_start(&nominal_model, &train);
+    let prior = plausibility::reference(&nominal_model, &start, &train);
+    let nominal_plausibility = plausibility::check(
+        base,
+        &nominal_model,
+        &fit.params,
+        &fit.std_errors,
+        &train,
+        Some(&prior),
+    );
+    let affine_names = fit.param_names.clone();
     let restart = if fit.termination == TerminationReason::MaxIterations {
-        affine.clone()
+        affine.clone().map(|a| (affine_names.clone(), a))
     } else {
         None
     };
+    let mut profiled: Vec<(String, f64, (f64, f64))> = Vec::new();
     let nominal = Stage {
-        chain: Chain::new(nominal_model),
+        chain: Chain::new(nominal_model, vehicle),
         fit,
         train: train.clone(),
         valid: valid.clone(),
         held,
         restart,
+        plausibility: nominal_plausibility,
     };
+    // Command timing: switches logged only in the state rows are placed inside their
+    // intervals as part of the nominal model.
+    let mut symptoms_text = Vec::new();
+    let commands = excited_actuators(&**nominal.chain.model(), &train);
+    let mut timing_grid: Option<Vec<f64>> = None;
+    let mut timing_placed = false;
+    let switches = timing::switches(&train, &commands, &outputs);
+    let nominal = if switches.uncertain() && !opts.command_timing {
+        symptoms_text.push(format!(
+            "{} (simulated at the rows: the command timing fit is off)",
+            switches.sentence()
+        ));
+        nominal
+    } else if switches.uncertain() {
+        let no_residuals: Vec<search::ChannelResiduals> = Vec::new();
+        let ctx = Context {
+            base_model: base,
+            model: nominal.chain.model(),
+            params: &nominal.fit.params,
+            train: &nominal.train,
+            residuals: &no_residuals,
+            accepted: &[],
+            actuator: None,
+            vehicle: nominal.chain.vehicle(),
+        };
+        let effect: Arc<dyn Effect> = Arc::new(timing::CommandTiming {
+            inputs: commands.clone(),
+        });
+        settings.reference = Some(&prior);
+        timing_grid = effect.profile(&ctx);
+        let mut c = round(&[(effect, None)], &[1.0], &nominal, &ctx, &valid, &settings);
+        settings.reference = None;
+        let mut sentence = switches.sentence();
+        let next = match c.pop().map(|c| c.outcome) {
+            // Placed when the data says so: strong evidence (the BIC threshold) and an
+            // interval that excludes the rows themselves.
+            Some(Outcome::Fitted(f))
+                if f.delta_bic <= opts.thresholds.max_delta_bic && f.intervals[0].0 > 0.0 =>
+            {
+                let (lo, hi) = f.intervals[0];
+                sentence.push_str(&format!(
+                    "; the fitted switch phase is {:.2} of the interval (95%: {:.2}-{:.2}), and each switch is placed there",
+                    f.own[0].1, lo, hi
+                ));
+                profiled.push((f.own[0].0.clone(), f.own[0].2, f.intervals[0]));
+                timing_placed = true;
+                let mut st = f.stage;
+                st.restart = nominal.restart.clone();
+                st
+            }
+            _ => nominal,
+        };
+        symptoms_text.push(sentence);
+        next
+    } else {
+        nominal
+    };
+    if !timing_placed {
+        timing_grid = None;
+    }
+    let nominal_profiled = profiled.clone();
+    // The extended models' reference: the nominal fit, or the start values where the nominal
+    // fit is itself implausible (the effect may be what corrects it).
+    let reference = if nominal.plausibility.passed {
+        plausibility::reference(nominal.chain.model(), &nominal.fit.params, &train)
+    } else {
+        prior.clone()
+    };
+    let nominal_names = nominal.fit.param_names.clone();
+    let nominal_params = nominal.fit.params.clone();
+    settings.reference = Some(&reference);
+    settings.nominal = (&nominal_names, &nominal_params);
     // 2-5. The loop.
     let mut stage = nominal.clone();
     let mut rounds = Vec::new();
     let mut findings = Vec::new();
-    let mut symptoms_text = Vec::new();
-    let base = opts.model.as_str();
+    if !nominal.plausibility.passed {
+        symptoms_text.push(format!(
+            "the nominal fit itself is implausible ({}): the model lacks something the data shows",
+            nominal.plausibility.problems.join("; ")
+        ));
+    }
     loop {
         let t_round = Instant::now();
-        let accepted_before = stage.chain.effects();
+        let accepted_before = stage.chain.labels();
         let sym = stage_symptoms(&stage);
         let prefix = if accepted_before.is_empty() {
             String::new()
         } else {
-            format!("with {}: ", accepted_before.join(" + "))
+            let names: Vec<String> = accepted_before.iter().map(|l| l.to_string()).collect();
+            format!("with {}: ", names.join(" + "))
         };
         for s in &sym {
             if !s.explained() || accepted_before.is_empty() {
@@ -356,12 +478,6 @@ pub fn diagnose(
             break;
         }
         let residuals = train_residuals(&stage, &opts.oe.step_control)?;
-        let remaining: Vec<Arc<dyn Effect>> = opts
-            .effects
-            .iter()
-            .filter(|e| !accepted_before.contains(&e.name()))
-            .cloned()
-            .collect();
         let ctx = Context {
             base_model: base,
             model: stage.chain.model(),
@@ -369,49 +485,94 @@ pub fn diagnose(
             train: &stage.train,
             residuals: &residuals,
             accepted: &accepted_before,
+            actuator: None,
+            vehicle: stage.chain.vehicle(),
         };
+        let excited = excited_actuators(&**stage.chain.model(), &stage.train);
+        let tries: Vec<search::Try> = opts
+            .effects
+            .iter()
+            .flat_map(|e| {
+                let targets: Vec<Option<String>> = if e.per_actuator() {
+                    excited.iter().cloned().map(Some).collect()
+                } else {
+                    vec![None]
+                };
+                targets.into_iter().map(move |a| (e.clone(), a))
+            })
+            .filter(|(e, a)| !accepted_before.contains(&Label::new(e.name(), a.as_deref())))
+            .collect();
         // Longest first: the previous round's times, else the profiled effects (a profile
         // search is several fits).
-        let cost: Vec<f64> = remaining
+        let cost: Vec<f64> = tries
             .iter()
-            .map(|e| {
+            .map(|(e, a)| {
+                let label = Label::new(e.name(), a.as_deref());
                 rounds
                     .last()
-                    .and_then(|r: &Round| r.candidates.iter().find(|c| c.effect == e.name()))
-                    .map_or(if e.profile(&ctx).is_some() { 1.0 } else { 0.0 }, |c| {
-                        c.seconds
-                    })
+                    .and_then(|r: &Round| r.candidates.iter().find(|c| c.label() == label))
+                    .map_or(
+                        if e.profile(&ctx.on(a.as_deref())).is_some() {
+                            1.0
+                        } else {
+                            0.0
+                        },
+                        |c| c.seconds,
+                    )
             })
             .collect();
-        let candidates = round(&remaining, &cost, &stage, &ctx, &valid, &settings);
+        let candidates = round(&tries, &cost, &stage, &ctx, &valid, &settings);
         let best = candidates
             .iter()
             .filter_map(|c| match &c.outcome {
-                Outcome::Fitted(f) if f.significant => Some((c.effect, f)),
+                Outcome::Fitted(f) if f.significant => Some((c, f)),
                 _ => None,
             })
             .max_by(|a, b| a.1.cost_reduction.total_cmp(&b.1.cost_reduction));
-        let accepted = best.map(|(name, f)| {
-            findings.push(report::finding(name, f));
-            (name, f.stage.clone())
+        let confounded = best.and_then(|(c, f)| {
+            confounded_with(c, f, &candidates, &opts.effects, &valid, &settings, &ctx)
+        });
+        let accepted = best.map(|(c, f)| {
+            let mut finding = report::finding(c, f);
+            finding.confounded_with = confounded;
+            findings.push(finding);
+            if !f.profile.is_empty() {
+                profiled.push((f.own[0].0.clone(), f.own[0].2, f.intervals[0]));
+            }
+            (c.label(), f.stage.clone())
         });
         rounds.push(Round {
             accepted_before,
             symptoms: sym,
             candidates: candidates.clone(),
-            accepted: accepted.as_ref().map(|a| a.0),
+            accepted: accepted.as_ref().map(|a| a.0.clone()),
             seconds: t_round.elapsed().as_secs_f64(),
         });
         match accepted {
             Some((_, mut next)) => {
+                // The command timing again, with the accepted effect in the model (the
+                // nominal model's errors had pulled it).
+                if let Some(grid) = timing_grid.clone()
+                    && let Some((better, se, iv)) =
+                        search::reprofile(&next, timing::PHASE, grid, &train, &valid, &settings)
+                {
+                    next = better;
+                    if let Some(p) = profiled.iter_mut().find(|p| p.0 == timing::PHASE) {
+                        (p.1, p.2) = (se, iv);
+                    }
+                }
                 // A second start for the next round when this fit did not converge: the
                 // affine equation-error nominal part with the accepted effects' estimates.
                 if next.fit.termination == TerminationReason::MaxIterations
                     && let Some(a) = &affine
                 {
-                    let mut p = a.clone();
-                    p.extend_from_slice(&next.fit.params[a.len()..]);
-                    next.restart = Some(p);
+                    let mut values = next.fit.params.clone();
+                    for (k, n) in affine_names.iter().enumerate() {
+                        if let Some(j) = next.fit.param_names.iter().position(|m| m == n) {
+                            values[j] = a[k];
+                        }
+                    }
+                    next.restart = Some((next.fit.param_names.clone(), values));
                 }
                 stage = next;
             }
@@ -424,12 +585,32 @@ pub fn diagnose(
             opts.model
         ));
     }
+    let extended = ModelSummary::of(&stage, &profiled);
+    // The findings' parameters as the extended model has them: each effect was fitted when it
+    // was accepted, and refitted with every effect accepted after it.
+    if !findings.is_empty() {
+        let residuals = train_residuals(&stage, &opts.oe.step_control)?;
+        let accepted = stage.chain.labels();
+        let ctx = Context {
+            base_model: base,
+            model: stage.chain.model(),
+            params: &stage.fit.params,
+            train: &stage.train,
+            residuals: &residuals,
+            accepted: &accepted,
+            actuator: None,
+            vehicle: stage.chain.vehicle(),
+        };
+        for f in &mut findings {
+            final_values(f, &extended, &opts.effects, &ctx);
+        }
+    }
     let report = DiagnosisReport {
         model: opts.model.clone(),
-        nominal: ModelSummary::of(&nominal),
+        nominal: ModelSummary::of(&nominal, &nominal_profiled),
         symptoms: symptoms_text,
         findings,
-        extended: ModelSummary::of(&stage),
+        extended,
     };
     Ok(Diagnosis {
         report,
@@ -441,6 +622,136 @@ pub fn diagnose(
         noise: outputs.into_iter().zip(sigma).collect(),
         seconds: t_start.elapsed().as_secs_f64(),
     })
+}
+
+/// Sets finding `f`'s parameters, standard errors, intervals and description to the final
+/// model's `extended` values.
+fn final_values(
+    f: &mut Finding,
+    extended: &ModelSummary,
+    effects: &[Arc<dyn Effect>],
+    ctx: &Context,
+) {
+    let mut own = Vec::new();
+    for (name, v) in f.params.0.iter_mut() {
+        let Some(&x) = extended.params.get(name) else {
+            return;
+        };
+        *v = x;
+        let se = extended.std_errors.get(name).copied().unwrap_or(f64::NAN);
+        if let Some(s) = f.std_errors.0.iter_mut().find(|s| &s.0 == name) {
+            s.1 = se;
+        }
+        if let (Some(iv), Some(new)) = (
+            f.intervals_95.0.iter_mut().find(|s| &s.0 == name),
+            extended.intervals_95.get(name),
+        ) {
+            iv.1 = *new;
+        }
+        own.push((name.clone(), x, se));
+    }
+    if let Some(e) = effects.iter().find(|e| e.name() == f.effect) {
+        f.description = e.describe(&ctx.on(f.actuator.as_deref()), &own);
+    }
+}
+
+/// The actuator inputs of `model` that the training data excites: every command present in
+/// each experiment (at least 10 valid samples) whose spread is more than 0.1% of its
+/// largest magnitude. A constant propeller speed is not excited: an offset on it would be
+/// any constant surge force, and its other effects cannot be seen.
+pub fn excited_actuators(model: &dyn OeModel, train: &[Experiment]) -> Vec<String> {
+    wrap::actuator_inputs(model)
+        .into_iter()
+        .map(|(_, n)| n)
+        .filter(|name| {
+            let mut all = Vec::new();
+            for e in train {
+                if e.valid_count(name) < 10 {
+                    return false;
+                }
+                all.extend(
+                    e.channel(name)
+                        .unwrap_or(&[])
+                        .iter()
+                        .copied()
+                        .filter(|v| v.is_finite()),
+                );
+            }
+            let n = all.len().max(1) as f64;
+            let m = all.iter().sum::<f64>() / n;
+            let sd = (all.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / n).sqrt();
+            let big = all.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            big > 0.0 && sd > 1e-3 * big
+        })
+        .collect()
+}
+
+/// Another significant candidate that the data cannot tell apart from the best one `(c, f)`:
+/// nearly as good on held-out data (at least 80% of its cost reduction), and neither adds
+/// significantly (training BIC) to a model that has the other. Its parameters and the
+/// correlation of the two effects' first parameters in the joint fit (when both are free
+/// there) are reported.
+fn confounded_with(
+    c: &Candidate,
+    f: &Fitted,
+    candidates: &[Candidate],
+    effects: &[Arc<dyn Effect>],
+    valid: &[Experiment],
+    settings: &FitSettings,
+    ctx: &Context,
+) -> Option<report::Confounded> {
+    let mut rivals: Vec<(&Candidate, &Fitted)> = candidates
+        .iter()
+        .filter(|o| o.label() != c.label() && o.effect != c.effect)
+        .filter_map(|o| match &o.outcome {
+            Outcome::Fitted(g) if g.significant && g.cost_reduction >= 0.8 * f.cost_reduction => {
+                Some((o, &**g))
+            }
+            _ => None,
+        })
+        .collect();
+    rivals.sort_by(|a, b| b.1.cost_reduction.total_cmp(&a.1.cost_reduction));
+    let threshold = settings.thresholds.max_delta_bic;
+    for (o, g) in rivals {
+        let effect = effects.iter().find(|e| e.name() == o.effect)?;
+        let residuals = train_residuals(&f.stage, &settings.oe.step_control).ok()?;
+        let accepted = f.stage.chain.labels();
+        let c2 = Context {
+            model: f.stage.chain.model(),
+            params: &f.stage.fit.params,
+            train: &f.stage.train,
+            residuals: &residuals,
+            accepted: &accepted,
+            vehicle: f.stage.chain.vehicle(),
+            ..*ctx
+        };
+        let Ok(joint) = search::fit_one(
+            effect,
+            o.actuator.as_deref(),
+            &f.stage,
+            &c2,
+            valid,
+            settings,
+        ) else {
+            continue;
+        };
+        // The rival adds nothing to the best, and the best nothing to the rival.
+        let rival_adds = joint.delta_bic <= threshold;
+        let best_adds = joint.stage.bic() - g.stage.bic() <= threshold;
+        if rival_adds || best_adds {
+            continue;
+        }
+        let correlation = search::correlation(&joint.stage.fit, &f.own[0].0, &g.own[0].0);
+        return Some(report::Confounded {
+            effect: o.effect.to_string(),
+            actuator: o.actuator.clone(),
+            params: crate::report::OrderedMap(
+                g.own.iter().map(|(n, v, _)| (n.clone(), *v)).collect(),
+            ),
+            correlation,
+        });
+    }
+    None
 }
 
 /// The symptoms of a stage's simulation of its held-out data.

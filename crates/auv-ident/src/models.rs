@@ -41,6 +41,15 @@ impl VehicleFile {
         Ok(Self { file, model })
     }
 
+    /// The same vehicle with the parameters `extra` (path, reported name, start, bounds)
+    /// free as well, after the current ones.
+    pub fn with_extra(&self, extra: &[(String, ParamSpec)]) -> Result<Self> {
+        Ok(Self {
+            file: self.file.clone(),
+            model: self.model.with_extra(extra)?,
+        })
+    }
+
     /// The vehicle file with the parameters `theta` (model order) written in: the `-o`
     /// output of `auv ident`; and the parameters it could not hold, with their values: a
     /// current (`current.*` is not part of a vehicle file) and a coefficient the file
@@ -49,8 +58,14 @@ impl VehicleFile {
     pub fn fitted_file(&self, theta: &[f64]) -> (VehicleParams, Vec<(String, f64)>) {
         let mut f = self.file.clone();
         let mut left_out = Vec::new();
-        for (spec, v) in self.model.params().iter().zip(theta) {
-            if spec.name.starts_with("current.") || f.set_param(&spec.name, *v).is_err() {
+        for ((path, spec), v) in self
+            .model
+            .paths()
+            .iter()
+            .zip(self.model.params())
+            .zip(theta)
+        {
+            if path.starts_with("current.") || f.set_param(path, *v).is_err() {
                 left_out.push((spec.name.clone(), *v));
             }
         }

@@ -522,6 +522,14 @@ impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
         self.evaluate_with(vars, true)
     }
 
+    /// The cost decrease the linearised model predicts for the full Gauss-Newton step from
+    /// the current point, `|Q^T r|^2` (the score test's statistic times the noise scale: at
+    /// a point where the other unknowns are already optimal, what the free parameters that
+    /// are not can gain to first order). Bounds and damping only lower the step's decrease.
+    pub fn predicted_decrease(&self) -> Result<f64> {
+        Ok(self.eval.factors()?.qtr.norm_squared())
+    }
+
     /// One Gauss-Newton iteration. Returns `Some(reason)` when the fit has stopped (and on
     /// every later call).
     pub fn next_iter(&mut self) -> Result<Option<TerminationReason>> {

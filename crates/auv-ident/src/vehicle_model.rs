@@ -37,6 +37,10 @@ pub struct VehicleModel {
     paths: Vec<String>,
     params: Vec<VehicleParam>,
     start: Vec<f64>,
+    /// Parameter names in reports: the path, or the name an effect gives it (`V_c`).
+    names: Vec<String>,
+    /// Bounds of each parameter.
+    bounds: Vec<(f64, f64)>,
     inputs: Vec<String>,
     outputs: Vec<usize>,
 }
@@ -67,14 +71,44 @@ impl VehicleModel {
             .iter()
             .map(|n| RIGID_BODY_STATES.iter().position(|s| s == n).unwrap_or(0))
             .collect();
+        let bounds = params.iter().map(|p| default_bounds(*p)).collect();
         Ok(Self {
             vehicle: pv,
             paths: paths.iter().map(|s| s.to_string()).collect(),
+            names: paths.iter().map(|s| s.to_string()).collect(),
+            bounds,
             params,
             start,
             inputs,
             outputs,
         })
+    }
+
+    /// The model with more parameters free, appended after the current ones: each a dotted
+    /// path with the name, start and bounds it is reported with (a vehicle-level effect of
+    /// the diagnosis names `current.speed_mps` `V_c`). An unknown or repeated path is an error.
+    pub fn with_extra(&self, extra: &[(String, ParamSpec)]) -> Result<Self> {
+        let mut m = self.clone();
+        for (path, spec) in extra {
+            let q = VehicleParam::parse(path, m.vehicle.vehicle())?;
+            if m.params.contains(&q) || m.names.contains(&spec.name) {
+                return Err(Error::UnknownParameter {
+                    model: "vehicle".to_string(),
+                    name: format!("{path} (listed twice)"),
+                });
+            }
+            m.params.push(q);
+            m.paths.push(path.clone());
+            m.names.push(spec.name.clone());
+            m.start.push(spec.value);
+            m.bounds.push((spec.lower, spec.upper));
+        }
+        Ok(m)
+    }
+
+    /// The dotted path of each parameter, in parameter order.
+    pub fn paths(&self) -> &[String] {
+        &self.paths
     }
 
     /// [`VehicleModel::new`] for the vehicle built from a vehicle file.
@@ -149,6 +183,16 @@ impl VehicleModel {
     }
 }
 
+/// Physical bounds of a freed vehicle parameter: a current speed and a time constant are
+/// positive.
+fn default_bounds(p: VehicleParam) -> (f64, f64) {
+    match p {
+        VehicleParam::CurrentSpeed => (0.0, f64::INFINITY),
+        VehicleParam::TimeConstant(_) => (1e-3, f64::INFINITY),
+        _ => (f64::NEG_INFINITY, f64::INFINITY),
+    }
+}
+
 impl<T: Real> Equations<T> for VehicleModel {
     fn rhs(&self, _t: f64, x: &[T], u: &[T], p: &[T], dx: &mut [T]) {
         let na = self.inputs.len();
@@ -187,14 +231,11 @@ impl OeModel for VehicleModel {
             .collect()
     }
     fn params(&self) -> Vec<ParamSpec> {
-        self.paths
+        self.names
             .iter()
             .zip(&self.start)
-            .zip(&self.params)
-            .map(|((n, &v), p)| match p {
-                VehicleParam::CurrentSpeed => ParamSpec::bounded(n, v, 0.0, f64::INFINITY),
-                _ => ParamSpec::free(n, v),
-            })
+            .zip(&self.bounds)
+            .map(|((n, &v), &(lo, hi))| ParamSpec::bounded(n, v, lo, hi))
             .collect()
     }
     /// Rigid-body states from the channels of their names (else zero); each actuator from

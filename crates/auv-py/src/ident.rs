@@ -309,7 +309,7 @@ fn sim_matrix<'py>(
 #[pyfunction]
 #[pyo3(signature = (data, model, validation=None, u0=None, train_fraction=0.7,
                     max_findings=None, effects=None, threads=0, vehicle=None,
-                    params=Vec::new(), outputs=Vec::new()))]
+                    params=Vec::new(), outputs=Vec::new(), command_timing=true))]
 #[allow(clippy::too_many_arguments)]
 pub fn diagnose_model<'py>(
     py: Python<'py>,
@@ -324,6 +324,7 @@ pub fn diagnose_model<'py>(
     vehicle: Option<PyRef<'py, crate::vehicle::PyVehicle>>,
     params: Vec<String>,
     outputs: Vec<String>,
+    command_timing: bool,
 ) -> PyResult<DiagnosisResult<'py>> {
     use auv_ident::diagnose::{DiagnoseOptions, diagnose, effect_by_name};
     use auv_ident::model::OeModel;
@@ -337,6 +338,7 @@ pub fn diagnose_model<'py>(
         u0,
         train_fraction,
         threads,
+        command_timing,
         ..DiagnoseOptions::default()
     };
     if let Some(n) = max_findings {

@@ -72,6 +72,10 @@ pub struct Args {
     /// Worker threads for the candidate fits (0: all cores).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
+    /// Simulate logged command switches at their rows (default: when the commands are logged
+    /// in the state rows, place each switch inside its sample interval as part of the fit).
+    #[arg(long)]
+    pub no_command_timing: bool,
 }
 
 /// Runs `auv diagnose`.
@@ -100,6 +104,7 @@ pub fn execute(args: Args) -> CliResult {
         train_fraction: args.train_fraction,
         max_findings: args.max_findings,
         threads: args.threads,
+        command_timing: !args.no_command_timing,
         ..DiagnoseOptions::default()
     };
     if !args.effects.is_empty() {

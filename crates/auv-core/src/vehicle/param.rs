@@ -22,6 +22,11 @@
 //!   code on a copy whose coefficient is one and whose other coefficients are zero), and
 //!   `nu' += M^-1 (p - p_0) dF/dp`. This is exact for every `p`, not only near `p_0`.
 //!
+//! - **Restoring terms** (`W_minus_B_n`, `x_b_m`, `BG_m`) enter `g(eta)` linearly too, through
+//!   the net weight `W - B` and the arm `W r_g - B r_b`.
+//! - **An actuator's time constant** (`fins.<i>.time_constant_s`, `thrusters.<i>.time_constant_s`)
+//!   replaces the actuator state's rate `(clamp(c) - a) / T`; it is not a force.
+//!
 //! Linear damping is addressed by its SNAME derivative whatever the file gives (`damping.
 //! linear.N_r = -D_66` also for a vehicle whose file uses `time_constants`), quadratic
 //! damping as `damping.quadratic.Y_vv = -D_q,22`.
@@ -32,7 +37,7 @@ use super::{Current, Vehicle, idx};
 use crate::actuators::{Actuator, AdvanceSpeed, MAX_ACTUATORS, Speeds};
 use crate::kinematics::{EulerTrig, cross, mat3_tr_mul_vec};
 use crate::real::Real;
-use crate::restoring::Restoring;
+use crate::restoring::{Restoring, RestoringTerms};
 use crate::system::Dynamics;
 
 /// A vehicle parameter that [`ParamVehicle::f_with`] can take as a [`Real`] value.
@@ -61,6 +66,17 @@ pub enum VehicleParam {
     Weight,
     /// Buoyancy `B`, N.
     Buoyancy,
+    /// Net weight `W - B`, N, changed through the buoyancy (acting at the centre of
+    /// buoyancy; `W` and the mass in `M` stay).
+    NetWeight,
+    /// Longitudinal position `x_b` of the centre of buoyancy, m (a pitch moment `B x_b`).
+    CbX,
+    /// Metacentric height `BG = z_g - z_b`, m, changed through `z_g` in the restoring moment
+    /// only (the mass matrix keeps the file's centre of gravity).
+    Bg,
+    /// First-order time constant of the actuator at that index, s (its limits and rate
+    /// limit stay).
+    TimeConstant(usize),
     /// `T_nn` of the thruster at actuator index `index` for `n > 0` (`reverse = false`) or
     /// `n <= 0`, N/(rev/s)^2.
     ThrusterTnn {
@@ -224,6 +240,24 @@ impl ParamVehicle {
                     }
                     None => continue,
                 },
+                VehicleParam::NetWeight | VehicleParam::CbX | VehicleParam::Bg => {
+                    let rs = v.restoring();
+                    // d(W - B) and d(W r_g - B r_b) per unit change of the parameter.
+                    let unit = match *p {
+                        VehicleParam::NetWeight => RestoringTerms::from_parts(1.0, rs.r_b),
+                        VehicleParam::CbX => {
+                            RestoringTerms::from_parts(0.0, [-rs.buoyancy_n, 0.0, 0.0])
+                        }
+                        _ => RestoringTerms::from_parts(0.0, [0.0, 0.0, rs.weight_n]),
+                    };
+                    unit.g(&down_b).map(|g| -g)
+                }
+                VehicleParam::TimeConstant(i) => {
+                    if let Some(act) = v.actuators().get(i) {
+                        dx[idx::ACT + i] = act.state_rate_with(a[i], u[i], *val);
+                    }
+                    continue;
+                }
                 VehicleParam::Weight | VehicleParam::Buoyancy => {
                     let rs = v.restoring();
                     let w = matches!(p, VehicleParam::Weight);
@@ -297,6 +331,10 @@ fn nominal_of(v: &Vehicle, p: VehicleParam) -> Option<f64> {
         VehicleParam::CurrentEast => Some(v.current().ned()[1]),
         VehicleParam::Weight => Some(v.restoring().weight_n),
         VehicleParam::Buoyancy => Some(v.restoring().buoyancy_n),
+        VehicleParam::NetWeight => Some(v.restoring().weight_n - v.restoring().buoyancy_n),
+        VehicleParam::CbX => Some(v.restoring().r_b[0]),
+        VehicleParam::Bg => Some(v.restoring().r_g[2] - v.restoring().r_b[2]),
+        VehicleParam::TimeConstant(i) => act(i).map(Actuator::time_constant_s),
         VehicleParam::ThrusterTnn { index, reverse } => match act(index)? {
             Actuator::Thruster(t) => Some(if reverse {
                 t.t_nn_reverse
@@ -321,6 +359,8 @@ fn nominal_of(v: &Vehicle, p: VehicleParam) -> Option<f64> {
 impl VehicleParam {
     /// The parameter at the dotted `path` of the vehicle file schema (`damping.linear.N_r`,
     /// `damping.quadratic.Y_vv`, `damping.crossflow.cd_2d`, `weight_n`, `buoyancy_n`,
+    /// `W_minus_B_n`, `x_b_m` (centre of buoyancy), `BG_m` (metacentric height),
+    /// `thrusters.<i|name>.time_constant_s`, `fins.<i|name>.time_constant_s`,
     /// `thrusters.<i|name>.T_nn_forward` / `T_nn_reverse`, `fins.<i|name>.CL_delta` /
     /// `CD_delta2`) or of the current (`current.speed_mps`, `current.direction_rad`,
     /// `current.down_mps`, or the components `current.north_mps`, `current.east_mps`,
@@ -361,6 +401,13 @@ impl VehicleParam {
             ["current", "east_mps"] => Some(VehicleParam::CurrentEast),
             ["weight_n"] => Some(VehicleParam::Weight),
             ["buoyancy_n"] => Some(VehicleParam::Buoyancy),
+            ["W_minus_B_n"] => Some(VehicleParam::NetWeight),
+            ["x_b_m"] => Some(VehicleParam::CbX),
+            ["BG_m"] => Some(VehicleParam::Bg),
+            ["thrusters", w, "time_constant_s"] => {
+                actuator(w, true).map(VehicleParam::TimeConstant)
+            }
+            ["fins", w, "time_constant_s"] => actuator(w, false).map(VehicleParam::TimeConstant),
             ["thrusters", w, f @ ("T_nn_forward" | "T_nn_reverse")] => {
                 actuator(w, true).map(|index| VehicleParam::ThrusterTnn {
                     index,

@@ -4,9 +4,39 @@
 
 use super::wrap::DynModel;
 use crate::data::Experiment;
-use crate::error::Result;
-use crate::model::OeModel;
+use crate::error::{Error, Result};
+use crate::model::{OeModel, ParamSpec};
+use crate::models::VehicleFile;
 use crate::oe::OeReport;
+
+/// An accepted (or candidate) effect: its name and, for an effect on one actuator, the
+/// actuator's input name (`delta_r`, `n`, `thr3`, ...).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Label {
+    /// Effect name (FORMATS.md).
+    pub effect: &'static str,
+    /// The actuator it acts on.
+    pub actuator: Option<String>,
+}
+
+impl Label {
+    /// The label of `effect` on `actuator`.
+    pub fn new(effect: &'static str, actuator: Option<&str>) -> Self {
+        Self {
+            effect,
+            actuator: actuator.map(str::to_string),
+        }
+    }
+}
+
+impl std::fmt::Display for Label {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match &self.actuator {
+            Some(a) => write!(f, "{}({a})", self.effect),
+            None => f.write_str(self.effect),
+        }
+    }
+}
 
 /// What an effect may look at: the nominal model's name, the current (possibly already
 /// extended) model with its fitted parameters, the training data as that model sees it, and
@@ -23,10 +53,16 @@ pub struct Context<'a> {
     /// Per training experiment: `(output channel, measured - simulated)` of the current fit.
     pub residuals: &'a [Vec<(String, Vec<f64>)>],
     /// Effects already accepted.
-    pub accepted: &'a [&'static str],
+    pub accepted: &'a [Label],
+    /// The actuator input an effect on one actuator is tried on (its name in the model's
+    /// inputs); `None` for the other effects.
+    pub actuator: Option<&'a str>,
+    /// The nominal vehicle file of a 6-DOF diagnosis (with its free parameters), for the
+    /// vehicle-level effects that act through the vehicle's own equations.
+    pub vehicle: Option<&'a VehicleFile>,
 }
 
-impl Context<'_> {
+impl<'a> Context<'a> {
     /// True when every training experiment has at least 10 valid samples of `name`.
     pub fn has_column(&self, name: &str) -> bool {
         !self.train.is_empty() && self.train.iter().all(|e| e.valid_count(name) >= 10)
@@ -60,6 +96,52 @@ impl Context<'_> {
     pub fn has_param(&self, name: &str) -> bool {
         self.model.params().iter().any(|p| p.name == name)
     }
+
+    /// True when `effect` was accepted (on this context's actuator, for an effect on one).
+    pub fn is_accepted(&self, effect: &str) -> bool {
+        self.accepted
+            .iter()
+            .any(|l| l.effect == effect && l.actuator.as_deref() == self.actuator)
+    }
+
+    /// The targeted actuator's name, or an error naming what is missing.
+    pub fn actuator_name(&self) -> std::result::Result<&str, String> {
+        self.actuator
+            .ok_or_else(|| "no actuator targeted (an effect on one actuator)".to_string())
+    }
+
+    /// Index of the targeted actuator among `model`'s inputs.
+    pub fn actuator_in(&self, model: &dyn OeModel) -> Result<(usize, String)> {
+        let name = self.actuator.unwrap_or("an actuator input");
+        model
+            .inputs()
+            .iter()
+            .position(|n| n == name)
+            .map(|i| (i, name.to_string()))
+            .ok_or_else(|| Error::MissingColumn {
+                model: model.name(),
+                column: name.to_string(),
+            })
+    }
+
+    /// The same context targeting `actuator`.
+    pub fn on<'b>(&self, actuator: Option<&'b str>) -> Context<'b>
+    where
+        'a: 'b,
+    {
+        Context { actuator, ..*self }
+    }
+}
+
+/// A vehicle parameter that a vehicle-level effect frees in the vehicle's own equations:
+/// its dotted path in the vehicle file schema (`current.speed_mps`, `W_minus_B_n`, ...),
+/// and the effect's name, start and bounds for it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VehicleParamSpec {
+    /// Dotted path of [`auv_core::vehicle::param::VehicleParam::parse`].
+    pub path: String,
+    /// The parameter as the effect reports it (name, start, bounds).
+    pub spec: ParamSpec,
 }
 
 /// The effect's own test of whether the data shows it.
@@ -132,6 +214,35 @@ pub trait Effect: Send + Sync {
     /// The current model extended by this effect (its parameters appended).
     fn extend(&self, inner: DynModel, ctx: &Context) -> Result<DynModel>;
 
+    /// True for an effect on one actuator (offset, delay, lag, saturation, asymmetry): it is
+    /// a separate candidate for each actuator input the data excites, and `ctx.actuator`
+    /// names it.
+    fn per_actuator(&self) -> bool {
+        false
+    }
+
+    /// For a 6-DOF vehicle file (`ctx.vehicle`): the vehicle parameters this effect frees in
+    /// the vehicle's own equations instead of wrapping the model (the current through the
+    /// relative velocity, the net weight in `g(eta)`, an actuator's time constant). `None`:
+    /// the effect wraps the model ([`Effect::extend`]).
+    fn vehicle_params(&self, _ctx: &Context) -> Option<Vec<VehicleParamSpec>> {
+        None
+    }
+
+    /// The finding in words and numbers, e.g. "rudder zero offset +1.50 deg", from the
+    /// effect's own parameters `(name, value, standard error)`.
+    fn describe(&self, ctx: &Context, own: &[(String, f64, f64)]) -> String {
+        let p: Vec<String> = own
+            .iter()
+            .map(|(n, v, _)| format!("{n} = {}", fmt_num(*v)))
+            .collect();
+        let on = ctx
+            .actuator
+            .map(|a| format!(" on the {}", super::actuator_words(a)))
+            .unwrap_or_default();
+        format!("{}{on}: {}", self.name().replace('_', " "), p.join(", "))
+    }
+
     /// Start values of the effect's own parameters; several starts are fitted and the best
     /// kept (for costs with more than one valley, e.g. a saturation limit).
     fn starts(&self, ctx: &Context) -> Vec<Vec<f64>>;
@@ -152,13 +263,6 @@ pub trait Effect: Send + Sync {
         None
     }
 
-    /// For a profiled effect: a smooth approximant of the extension whose first own
-    /// parameter approximates the profiled one and can be fitted by Gauss-Newton (a Pade
-    /// approximant of a dead time). Its fit starts the profile search.
-    fn approximant(&self, _inner: DynModel, _ctx: &Context) -> Option<Result<DynModel>> {
-        None
-    }
-
     /// The data as the extended model `model` sees it, given the effect's own parameters.
     /// Identity unless [`Effect::profile`] is given.
     fn transform(
@@ -166,6 +270,7 @@ pub trait Effect: Send + Sync {
         _model: &dyn OeModel,
         exp: &Experiment,
         _own: &[f64],
+        _actuator: Option<&str>,
     ) -> Result<Experiment> {
         Ok(exp.clone())
     }

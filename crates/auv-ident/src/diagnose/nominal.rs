@@ -8,7 +8,7 @@
 //! (eq. 26) for the same reason. The heading stays in the data, where the effects that need
 //! it read it as measured (the current's projection, the gyro bias's kinematic check).
 
-use super::wrap::{DynModel, MAX_INPUTS};
+use super::wrap::{DynModel, Extension, Inner, MAX_INPUTS, Wrapped};
 use crate::data::Experiment;
 use crate::equation_error::{EeParams, dof_equation_error, equation_error};
 use crate::error::Result;
@@ -135,38 +135,26 @@ pub fn dyn_model(model: NamedModel) -> DynModel {
     std::sync::Arc::new(DynamicOutputs::new(model))
 }
 
-/// The model with a constant added to each measured velocity equation (`x' += c_x`): affine
-/// in its parameters when the model is, so equation error fits it.
+/// A constant added to each measured velocity equation (`x' += c_x`): affine in its
+/// parameters when the model is, so equation error fits it.
 struct WithConstants {
-    inner: DynModel,
-    names: super::wrap::Names,
     rows: Vec<usize>,
 }
 
-impl WithConstants {
-    fn init(&self, first: &dyn Fn(&str) -> Option<f64>, p: &[f64], x0: &mut [f64]) {
-        self.inner
-            .initial_state(first, &p[..self.names.n_inner], x0)
-    }
-}
-
-impl<T: Real> Equations<T> for WithConstants
-where
-    DynModel: Equations<T>,
-{
-    fn rhs(&self, t: f64, x: &[T], u: &[T], p: &[T], dx: &mut [T]) {
-        let n = self.names.n_inner;
-        super::wrap::inner_rhs!(self.inner, t, x, u, &p[..n], dx);
+impl Extension for WithConstants {
+    fn rhs<T: Real>(&self, inner: &Inner<T>, x: &[T], u: &[T], own: &[T], dx: &mut [T])
+    where
+        DynModel: Equations<T>,
+    {
+        inner.rhs(x, u, dx);
         for (k, &i) in self.rows.iter().enumerate() {
-            dx[i] += p[n + k];
+            dx[i] += own[k];
         }
     }
-    fn output(&self, x: &[T], u: &[T], p: &[T], y: &mut [T]) {
-        super::wrap::inner_output!(self.inner, x, u, &p[..self.names.n_inner], y);
+    fn affine(&self) -> bool {
+        true
     }
 }
-
-super::wrap::wrapper_model!([] WithConstants);
 
 /// A restart for the candidate fits when the nominal fit slid down a valley (a misspecified
 /// model often has no finite optimum): equation error of the nominal model with a constant
@@ -188,22 +176,18 @@ pub fn affine_start(model: &DynModel, train: &[Experiment]) -> Option<Vec<f64>> 
         .collect();
     let names = super::wrap::Names::of(&**model, "constants", own);
     let n = names.n_inner;
-    let m = WithConstants {
-        inner: model.clone(),
-        names,
-        rows,
-    };
+    let m = Wrapped::wrap(model.clone(), names, WithConstants { rows });
     // Equation error's affinity test evaluates the model at zero parameters; a model that
     // divides by a parameter (dof's mass) gives NaN there, which that test does not catch and
     // which stalls the least-squares SVD. Such a model is not affine: no start.
-    let d = crate::model::dims(&m);
+    let d = crate::model::dims(&*m);
     let (x, u, p) = (vec![0.3; d.nx], vec![0.2; d.nu], vec![0.0; d.np]);
     let mut f = vec![0.0; d.nx];
-    <WithConstants as Equations<f64>>::rhs(&m, 0.0, &x, &u, &p, &mut f);
+    <DynModel as Equations<f64>>::rhs(&m, 0.0, &x, &u, &p, &mut f);
     if f.iter().any(|v| !v.is_finite()) {
         return None;
     }
-    let fit = equation_error(&m, train, &EeParams::default()).ok()?;
+    let fit = equation_error(&*m, train, &EeParams::default()).ok()?;
     let p = fit.params[..n].to_vec();
     p.iter().all(|v| v.is_finite()).then_some(p)
 }

@@ -10,16 +10,41 @@
 //!   "extended": {"params": {...}, "fit_percent": {"v": 98.0, "r": 98.6}} }
 //! ```
 //!
+//! Compatible extensions of FORMATS.md: a finding of an effect on one actuator names it
+//! (`"actuator": "delta_r"`) and says in words what it found (`"description"`); findings and
+//! models carry standard errors and 95% intervals of their parameters; each model carries
+//! the result of its plausibility checks. Readers that ignore these keep working.
+//!
 //! Maps keep the model's parameter and channel order. `validation_fit_gain` of a finding is
 //! the gain of its round (over the model before it), so the gains of all findings add up to
 //! `extended.fit_percent - nominal.fit_percent`.
 
 use super::effect::fmt_num;
-use super::search::{Fitted, Outcome, Stage};
+use super::plausibility::Plausibility;
+use super::search::{Candidate, Fitted, Outcome, Stage};
 use super::{Diagnosis, round_gain};
 use crate::report::OrderedMap;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write;
+
+/// The physical checks of a model in the report.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct PlausibilityLine {
+    /// No violation.
+    pub passed: bool,
+    /// The violations, in words and numbers.
+    #[serde(default)]
+    pub problems: Vec<String>,
+}
+
+impl From<&Plausibility> for PlausibilityLine {
+    fn from(p: &Plausibility) -> Self {
+        Self {
+            passed: p.passed,
+            problems: p.problems.clone(),
+        }
+    }
+}
 
 /// Parameters and held-out fit of a model.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -28,22 +53,51 @@ pub struct ModelSummary {
     pub params: OrderedMap<f64>,
     /// NRMSE fit on the held-out data, percent, per output channel.
     pub fit_percent: OrderedMap<f64>,
+    /// Standard errors of the parameters (the profile's for a profiled one).
+    #[serde(default)]
+    pub std_errors: OrderedMap<f64>,
+    /// 95% intervals `[lo, hi]` of the parameters.
+    #[serde(default)]
+    pub intervals_95: OrderedMap<[f64; 2]>,
+    /// The plausibility checks of the fit.
+    #[serde(default)]
+    pub plausibility: PlausibilityLine,
 }
 
 impl ModelSummary {
-    /// The summary of a stage.
-    pub fn of(stage: &Stage) -> Self {
+    /// The summary of a stage; `profiled` gives `(name, standard error, interval)` of the
+    /// profiled parameters.
+    pub fn of(stage: &Stage, profiled: &[(String, f64, (f64, f64))]) -> Self {
+        let f = &stage.fit;
+        let names = &f.param_names;
+        let lookup = |n: &str| profiled.iter().find(|p| p.0 == n);
         Self {
             params: OrderedMap(
-                stage
-                    .fit
-                    .param_names
+                names
                     .iter()
                     .cloned()
-                    .zip(stage.fit.params.iter().copied())
+                    .zip(f.params.iter().copied())
                     .collect(),
             ),
             fit_percent: OrderedMap(stage.held.fit_percent.clone()),
+            std_errors: OrderedMap(
+                names
+                    .iter()
+                    .zip(&f.std_errors)
+                    .map(|(n, s)| (n.clone(), lookup(n).map_or(*s, |p| p.1)))
+                    .collect(),
+            ),
+            intervals_95: OrderedMap(
+                names
+                    .iter()
+                    .zip(&f.ci95)
+                    .map(|(n, c)| {
+                        let c = lookup(n).map_or(*c, |p| p.2);
+                        (n.clone(), [c.0, c.1])
+                    })
+                    .collect(),
+            ),
+            plausibility: (&stage.plausibility).into(),
         }
     }
 }
@@ -53,12 +107,44 @@ impl ModelSummary {
 pub struct Finding {
     /// Effect name (FORMATS.md).
     pub effect: String,
+    /// The actuator input an effect on one actuator acts on (`delta_r`, `n`, `thr3`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub actuator: Option<String>,
+    /// The finding in words and numbers ("rudder zero offset +1.50 deg").
+    #[serde(default)]
+    pub description: String,
     /// The evidence in words and numbers.
     pub evidence: String,
     /// The effect's own fitted parameters.
     pub params: OrderedMap<f64>,
+    /// Their standard errors.
+    #[serde(default)]
+    pub std_errors: OrderedMap<f64>,
+    /// Their 95% intervals `[lo, hi]` (a profiled parameter's from its profile).
+    #[serde(default)]
+    pub intervals_95: OrderedMap<[f64; 2]>,
     /// Held-out fit gain of this round, percentage points per channel.
     pub validation_fit_gain: OrderedMap<f64>,
+    /// Another effect the data cannot tell apart from this one, with their parameter
+    /// correlation.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub confounded_with: Option<Confounded>,
+}
+
+/// An effect confounded with a finding: the data fits both equally well.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Confounded {
+    /// Effect name.
+    pub effect: String,
+    /// Its actuator, for an effect on one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub actuator: Option<String>,
+    /// Its parameters when fitted in place of the finding.
+    pub params: OrderedMap<f64>,
+    /// Correlation of the two effects' first parameters when fitted together (when both
+    /// are free there; a profiled one is not).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub correlation: Option<f64>,
 }
 
 /// The diagnosis report (FORMATS.md).
@@ -103,12 +189,23 @@ pub fn evidence(f: &Fitted) -> String {
 }
 
 /// The finding of an accepted candidate.
-pub fn finding(effect: &str, f: &Fitted) -> Finding {
+pub fn finding(c: &Candidate, f: &Fitted) -> Finding {
     Finding {
-        effect: effect.to_string(),
+        effect: c.effect.to_string(),
+        actuator: c.actuator.clone(),
+        description: f.description.clone(),
         evidence: evidence(f),
         params: OrderedMap(f.own.iter().map(|(n, v, _)| (n.clone(), *v)).collect()),
+        std_errors: OrderedMap(f.own.iter().map(|(n, _, s)| (n.clone(), *s)).collect()),
+        intervals_95: OrderedMap(
+            f.own
+                .iter()
+                .zip(&f.intervals)
+                .map(|((n, _, _), i)| (n.clone(), [i.0, i.1]))
+                .collect(),
+        ),
         validation_fit_gain: OrderedMap(f.gain.clone()),
+        confounded_with: None,
     }
 }
 
@@ -143,7 +240,12 @@ impl Diagnosis {
             let base = if round.accepted_before.is_empty() {
                 "nominal".to_string()
             } else {
-                format!("nominal + {}", round.accepted_before.join(" + "))
+                let names: Vec<String> = round
+                    .accepted_before
+                    .iter()
+                    .map(|l| l.to_string())
+                    .collect();
+                format!("nominal + {}", names.join(" + "))
             };
             let _ = writeln!(
                 s,
@@ -157,16 +259,20 @@ impl Diagnosis {
                 "candidate", "d cost", "best gain", "dBIC", "sign.", "time"
             );
             for c in &round.candidates {
+                let label = c.label().to_string();
                 match &c.outcome {
                     Outcome::NotApplicable(why) => {
-                        let _ = writeln!(s, "  {:<22} not applicable: {why}", c.effect);
+                        let _ = writeln!(s, "  {label:<22} not applicable: {why}");
                     }
                     Outcome::Failed(e) => {
-                        let _ = writeln!(s, "  {:<22} fit failed: {e}", c.effect);
+                        let _ = writeln!(s, "  {label:<22} fit failed: {e}");
+                    }
+                    Outcome::Screened(why) => {
+                        let _ = writeln!(s, "  {label:<22} screened out: {why}");
                     }
                     Outcome::Fitted(f) => {
                         let best = f.gain.iter().map(|g| g.1).fold(f64::NEG_INFINITY, f64::max);
-                        let verdict = if round.accepted == Some(c.effect) {
+                        let verdict = if round.accepted.as_ref() == Some(&c.label()) {
                             "ACCEPTED".to_string()
                         } else if f.significant {
                             "significant, weaker".to_string()
@@ -176,7 +282,7 @@ impl Diagnosis {
                         let _ = writeln!(
                             s,
                             "  {:<22} {:>8.1}% {:>6.2} pp {:>8.1}  {:<5} {:>6.2}s  {verdict}",
-                            c.effect,
+                            label,
                             -100.0 * f.cost_reduction,
                             best,
                             f.delta_bic,
@@ -192,7 +298,28 @@ impl Diagnosis {
             let _ = writeln!(s, "  none: the {} model explains the data", r.model);
         }
         for (k, f) in r.findings.iter().enumerate() {
-            let _ = writeln!(s, "  {}. {}", k + 1, f.effect);
+            let on = f
+                .actuator
+                .as_ref()
+                .map(|a| format!(" ({})", super::actuator_words(a)))
+                .unwrap_or_default();
+            let _ = writeln!(s, "  {}. {}{on}: {}", k + 1, f.effect, f.description);
+            if let Some(c) = &f.confounded_with {
+                let on = c
+                    .actuator
+                    .as_ref()
+                    .map(|a| format!(" on the {}", super::actuator_words(a)))
+                    .unwrap_or_default();
+                let corr = c
+                    .correlation
+                    .map(|r| format!(" (parameter correlation {r:+.3})"))
+                    .unwrap_or_default();
+                let _ = writeln!(
+                    s,
+                    "     CONFOUNDED with {}{on}: the data cannot tell them apart{corr}",
+                    c.effect
+                );
+            }
             let p: Vec<String> = f
                 .params
                 .0

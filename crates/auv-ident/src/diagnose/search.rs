@@ -1,11 +1,14 @@
 //! One round of the search: fit every candidate extension of the current model (in
 //! parallel), measure its evidence, and judge it against the thresholds.
 
-use super::effect::{CandidateFit, Context, Effect, Signature};
-use super::wrap::DynModel;
+pub use super::chain::Chain;
+use super::chain::by_name;
+use super::effect::{CandidateFit, Context, Effect, Label, Signature};
+use super::plausibility::{self, Plausibility, Reference};
+use super::profile::{self, ProfileProblem};
 use super::{Thresholds, round_gain};
 use crate::data::Experiment;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::model::OeModel;
 use crate::oe::{self, OeParams, OeReport, Weights};
 use crate::sim::{self, Simulation};
@@ -14,77 +17,6 @@ use auv_core::integrate::StepControl;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
-
-/// The current model: the nominal model and the accepted extensions, in order.
-#[derive(Clone)]
-pub struct Chain {
-    nominal: DynModel,
-    layers: Vec<Layer>,
-}
-
-#[derive(Clone)]
-struct Layer {
-    effect: Arc<dyn Effect>,
-    model: DynModel,
-    offset: usize,
-    len: usize,
-    profiled: bool,
-}
-
-impl Chain {
-    /// The nominal model alone.
-    pub fn new(nominal: DynModel) -> Self {
-        Self {
-            nominal,
-            layers: Vec::new(),
-        }
-    }
-
-    /// The outermost model.
-    pub fn model(&self) -> &DynModel {
-        self.layers.last().map_or(&self.nominal, |l| &l.model)
-    }
-
-    /// Names of the accepted effects, in order.
-    pub fn effects(&self) -> Vec<&'static str> {
-        self.layers.iter().map(|l| l.effect.name()).collect()
-    }
-
-    /// Parameters held fixed by output error (the profiled ones).
-    pub fn fixed(&self) -> Vec<String> {
-        let specs = self.model().params();
-        self.layers
-            .iter()
-            .filter(|l| l.profiled)
-            .map(|l| specs[l.offset].name.clone())
-            .collect()
-    }
-
-    /// The data as the outermost model sees it, from the original experiments.
-    pub fn transform(&self, exps: &[Experiment], params: &[f64]) -> Result<Vec<Experiment>> {
-        let mut out = exps.to_vec();
-        for l in self.layers.iter().filter(|l| l.profiled) {
-            let own = &params[l.offset..l.offset + l.len];
-            out = out
-                .iter()
-                .map(|e| l.effect.transform(&*l.model, e, own))
-                .collect::<Result<_>>()?;
-        }
-        Ok(out)
-    }
-
-    fn push(&mut self, effect: Arc<dyn Effect>, model: DynModel, profiled: bool) {
-        let offset = self.model().params().len();
-        let len = model.params().len() - offset;
-        self.layers.push(Layer {
-            effect,
-            model,
-            offset,
-            len,
-            profiled,
-        });
-    }
-}
 
 /// A model's simulation of held-out data: fit per channel, weighted cost, simulations.
 #[derive(Clone)]
@@ -160,8 +92,11 @@ pub struct Stage {
     pub valid: Vec<Experiment>,
     /// Its simulation of the held-out data.
     pub held: HeldOut,
-    /// A second start for the candidate fits (model order), when the fit did not converge.
-    pub restart: Option<Vec<f64>>,
+    /// A second start for the candidate fits `(names, values)`, when the fit did not
+    /// converge.
+    pub restart: Option<(Vec<String>, Vec<f64>)>,
+    /// The physical checks of the fit.
+    pub plausibility: Plausibility,
 }
 
 impl Stage {
@@ -189,6 +124,8 @@ pub enum Outcome {
     NotApplicable(String),
     /// Its fit failed (the error).
     Failed(String),
+    /// Not fitted: its screening predicted too little (the prediction).
+    Screened(String),
     /// Fitted and judged.
     Fitted(Box<Fitted>),
 }
@@ -198,6 +135,10 @@ pub enum Outcome {
 pub struct Fitted {
     /// The effect's own parameters: `(name, value, standard error)`.
     pub own: Vec<(String, f64, f64)>,
+    /// The 95% intervals of the own parameters (a profiled one from its profile).
+    pub intervals: Vec<(f64, f64)>,
+    /// The finding in words and numbers ("rudder zero offset +1.50 deg").
+    pub description: String,
     /// Held-out fit of each channel, percent.
     pub fit_percent: Vec<(String, f64)>,
     /// Held-out fit gain over the current model, percentage points.
@@ -210,10 +151,14 @@ pub struct Fitted {
     pub delta_aic: f64,
     /// The effect's signature test.
     pub signature: Signature,
+    /// The physical checks of the extended model.
+    pub plausibility: Plausibility,
     /// Whether every threshold holds.
     pub significant: bool,
     /// The thresholds that failed.
     pub failed: Vec<String>,
+    /// The profile `(value, training cost)` of a profiled parameter.
+    pub profile: Vec<(f64, f64)>,
     /// The stage this candidate would become.
     pub stage: Stage,
 }
@@ -223,10 +168,19 @@ pub struct Fitted {
 pub struct Candidate {
     /// Effect name.
     pub effect: &'static str,
+    /// The actuator input of an effect on one actuator.
+    pub actuator: Option<String>,
     /// What happened.
     pub outcome: Outcome,
     /// Wall time of its fit, s.
     pub seconds: f64,
+}
+
+impl Candidate {
+    /// The candidate's label: effect and actuator.
+    pub fn label(&self) -> Label {
+        Label::new(self.effect, self.actuator.as_deref())
+    }
 }
 
 /// Settings shared by the candidate fits.
@@ -239,6 +193,14 @@ pub struct FitSettings<'a> {
     pub thresholds: &'a Thresholds,
     /// Worker threads.
     pub threads: usize,
+    /// The nominal model's name (`steering`, `dof:yaw`, a vehicle's name).
+    pub base: &'a str,
+    /// The nominal fit's linear part, which every extended model is checked against.
+    pub reference: Option<&'a Reference>,
+    /// The nominal fit's parameters by name: another start for an implausible candidate.
+    pub nominal: (&'a [String], &'a [f64]),
+    /// Screen the candidates before fitting them (models that are costly to integrate).
+    pub screen: bool,
 }
 
 impl FitSettings<'_> {
@@ -283,29 +245,30 @@ pub fn train_residuals(stage: &Stage, control: &StepControl) -> Result<Vec<Chann
     Ok(out)
 }
 
-/// Fits and judges every effect against `stage`, in parallel, starting them in decreasing
-/// order of `expected_cost` (any unit; longest first keeps the threads busy to the end).
-/// The result is in the order of `effects`.
-pub fn round(
-    effects: &[Arc<dyn Effect>],
-    expected_cost: &[f64],
-    stage: &Stage,
-    ctx: &Context,
-    original_valid: &[Experiment],
-    settings: &FitSettings,
-) -> Vec<Candidate> {
-    let mut order: Vec<usize> = (0..effects.len()).collect();
+/// A candidate: an effect, on one actuator for the effects on one.
+pub type Try = (Arc<dyn Effect>, Option<String>);
+
+/// Most candidates fitted in full after screening.
+pub const MAX_FULL_FITS: usize = 4;
+
+/// `f` of each item on `threads` workers, started in decreasing order of `cost`; results in
+/// item order (`None` where `f` panicked).
+fn parallel_map<T: Sync, R: Send>(
+    items: &[T],
+    cost: &[f64],
+    threads: usize,
+    f: impl Fn(&T) -> R + Sync,
+) -> Vec<Option<R>> {
+    let mut order: Vec<usize> = (0..items.len()).collect();
     order.sort_by(|&a, &b| {
-        let ca = expected_cost.get(a).copied().unwrap_or(0.0);
-        let cb = expected_cost.get(b).copied().unwrap_or(0.0);
+        let ca = cost.get(a).copied().unwrap_or(0.0);
+        let cb = cost.get(b).copied().unwrap_or(0.0);
         cb.total_cmp(&ca)
     });
     let next = AtomicUsize::new(0);
-    let results: Vec<std::sync::Mutex<Option<Candidate>>> = effects
-        .iter()
-        .map(|_| std::sync::Mutex::new(None))
-        .collect();
-    let threads = settings.threads.clamp(1, effects.len().max(1));
+    let results: Vec<std::sync::Mutex<Option<R>>> =
+        items.iter().map(|_| std::sync::Mutex::new(None)).collect();
+    let threads = threads.clamp(1, items.len().max(1));
     std::thread::scope(|s| {
         for _ in 0..threads {
             s.spawn(|| {
@@ -314,58 +277,389 @@ pub fn round(
                     let Some(&k) = order.get(q) else {
                         break;
                     };
-                    let c = candidate(&effects[k], stage, ctx, original_valid, settings);
-                    *results[k].lock().expect("no panic while holding") = Some(c);
+                    // A panic in one candidate (a bug) must not take the diagnosis down.
+                    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| f(&items[k])));
+                    if let (Ok(r), Ok(mut slot)) = (r, results[k].lock()) {
+                        *slot = Some(r);
+                    }
                 }
             });
         }
     });
     results
         .into_iter()
-        .map(|m| {
-            m.into_inner()
-                .expect("no panic")
-                .expect("every candidate ran")
-        })
+        .map(|m| m.into_inner().ok().flatten())
         .collect()
 }
 
-fn candidate(
-    effect: &Arc<dyn Effect>,
+/// The screening of a candidate: the training cost one Gauss-Newton step from its starts is
+/// predicted to reach (the score test), and for a profiled effect the predicted profile
+/// over its (thinned) grid.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Screening {
+    /// The least predicted training cost.
+    pub predicted_cost: f64,
+    /// Predicted `(value, cost)` of a profiled parameter over its grid.
+    pub scan: Vec<(f64, f64)>,
+}
+
+/// Fits and judges every candidate against `stage`, in parallel, starting them in
+/// decreasing order of `expected_cost` (any unit; longest first keeps the threads busy to
+/// the end). The result is in the order of `candidates`.
+///
+/// With `settings.screen` (models that are costly to integrate), every candidate is first
+/// screened ([`Screening`]) and only those whose predicted BIC change reaches half the
+/// threshold are fitted, at most [`MAX_FULL_FITS`], best first; the others are reported as
+/// screened out with their prediction.
+pub fn round(
+    candidates: &[Try],
+    expected_cost: &[f64],
     stage: &Stage,
     ctx: &Context,
     original_valid: &[Experiment],
     settings: &FitSettings,
+) -> Vec<Candidate> {
+    let lost = |(e, a): &Try| Candidate {
+        effect: e.name(),
+        actuator: a.clone(),
+        outcome: Outcome::Failed("internal error in the candidate's fit".into()),
+        seconds: 0.0,
+    };
+    if !settings.screen {
+        return parallel_map(candidates, expected_cost, settings.threads, |(e, a)| {
+            candidate(e, a.as_deref(), stage, ctx, original_valid, settings, None)
+        })
+        .into_iter()
+        .zip(candidates)
+        .map(|(c, t)| c.unwrap_or_else(|| lost(t)))
+        .collect();
+    }
+    let t0 = Instant::now();
+    let screened = parallel_map(candidates, expected_cost, settings.threads, |(e, a)| {
+        let c = ctx.on(a.as_deref());
+        match e.applies(&c) {
+            Err(why) => Err(Outcome::NotApplicable(why)),
+            Ok(()) => screen(e, stage, &c, settings).map_err(|e| Outcome::Failed(e.to_string())),
+        }
+    });
+    let screen_secs = t0.elapsed().as_secs_f64() / candidates.len().max(1) as f64;
+    // Predicted BIC change of each screened candidate.
+    let m = stage.fit.n_residuals as f64;
+    let bic_of = |cost: f64, k: usize| m * (cost / stage.fit.cost).ln() + k as f64 * m.ln();
+    let mut ranked: Vec<(usize, f64)> = screened
+        .iter()
+        .enumerate()
+        .filter_map(|(i, r)| match r {
+            Some(Ok(s)) => {
+                let k = own_count(&candidates[i], stage, ctx);
+                Some((i, bic_of(s.predicted_cost, k)))
+            }
+            _ => None,
+        })
+        .collect();
+    ranked.sort_by(|a, b| a.1.total_cmp(&b.1));
+    let selected: Vec<usize> = ranked
+        .iter()
+        .filter(|(_, b)| *b <= 0.5 * settings.thresholds.max_delta_bic)
+        .take(MAX_FULL_FITS)
+        .map(|(i, _)| *i)
+        .collect();
+    let chosen: Vec<(usize, Screening)> = selected
+        .iter()
+        .filter_map(|&i| match &screened[i] {
+            Some(Ok(s)) => Some((i, s.clone())),
+            _ => None,
+        })
+        .collect();
+    let full = parallel_map(&chosen, &[], settings.threads, |(i, s)| {
+        let (e, a) = &candidates[*i];
+        candidate(
+            e,
+            a.as_deref(),
+            stage,
+            ctx,
+            original_valid,
+            settings,
+            Some(s),
+        )
+    });
+    let mut out: Vec<Candidate> = Vec::with_capacity(candidates.len());
+    for (i, t) in candidates.iter().enumerate() {
+        if let Some(k) = chosen.iter().position(|(j, _)| *j == i) {
+            out.push(full[k].clone().unwrap_or_else(|| lost(t)));
+            continue;
+        }
+        let outcome = match &screened[i] {
+            Some(Err(o)) => o.clone(),
+            Some(Ok(s)) => {
+                let b = ranked.iter().find(|r| r.0 == i).map_or(f64::NAN, |r| r.1);
+                Outcome::Screened(format!(
+                    "one Gauss-Newton step predicts the training cost {:+.1}% (BIC {b:+.1}); not fitted",
+                    100.0 * (s.predicted_cost / stage.fit.cost - 1.0)
+                ))
+            }
+            None => lost(t).outcome,
+        };
+        out.push(Candidate {
+            effect: t.0.name(),
+            actuator: t.1.clone(),
+            outcome,
+            seconds: screen_secs,
+        });
+    }
+    out
+}
+
+/// Number of own parameters the candidate adds.
+fn own_count((e, a): &Try, stage: &Stage, ctx: &Context) -> usize {
+    let c = ctx.on(a.as_deref());
+    stage
+        .chain
+        .extended(e, &c)
+        .map_or(1, |ch| ch.last_own().len())
+}
+
+/// The candidate's extended chain, its own parameters' indices and the start of the other
+/// parameters (by name from the current fit).
+fn prepare(
+    effect: &Arc<dyn Effect>,
+    stage: &Stage,
+    ctx: &Context,
+) -> Result<(Chain, Vec<usize>, Vec<f64>)> {
+    let chain = stage.chain.extended(effect, ctx)?;
+    let model = chain.model().clone();
+    let specs = model.params();
+    let own_names = chain.last_own().to_vec();
+    let own_idx: Vec<usize> = own_names
+        .iter()
+        .map(|n| specs.iter().position(|s| &s.name == n))
+        .collect::<Option<_>>()
+        .ok_or_else(|| Error::UnknownParameter {
+            model: model.name(),
+            name: own_names.join(", "),
+        })?;
+    let base = by_name(&specs, &stage.fit.param_names, &stage.fit.params);
+    Ok((chain, own_idx, base))
+}
+
+fn with_own(base: &[f64], own_idx: &[usize], own: &[f64]) -> Vec<f64> {
+    let mut p = base.to_vec();
+    for (k, &j) in own_idx.iter().enumerate() {
+        if let Some(v) = own.get(k) {
+            p[j] = *v;
+        }
+    }
+    p
+}
+
+/// The screening of one candidate (see [`Screening`]).
+fn screen(
+    effect: &Arc<dyn Effect>,
+    stage: &Stage,
+    ctx: &Context,
+    settings: &FitSettings,
+) -> Result<Screening> {
+    let (chain, own_idx, base) = prepare(effect, stage, ctx)?;
+    let model = chain.model().clone();
+    let oe_params = settings.oe_params(&*model, chain.fixed());
+    let predicted = |data: &[Experiment], start: &[f64]| -> Option<f64> {
+        let s = oe::OeSolver::new(&*model, data, start, oe_params.clone()).ok()?;
+        let c = s.cost() - s.predicted_decrease().ok()?;
+        c.is_finite().then_some(c.max(0.0))
+    };
+    let starts = effect.starts(ctx);
+    match effect.profile(ctx) {
+        None => {
+            let best = starts
+                .iter()
+                .filter_map(|s| predicted(&stage.train, &with_own(&base, &own_idx, s)))
+                .fold(f64::INFINITY, f64::min);
+            if !best.is_finite() {
+                return Err(Error::TooFewSamples {
+                    samples: 0,
+                    params: own_idx.len(),
+                });
+            }
+            Ok(Screening {
+                predicted_cost: best,
+                scan: Vec::new(),
+            })
+        }
+        Some(grid) => {
+            let rest: Vec<f64> = starts.first().map(|s| s[1..].to_vec()).unwrap_or_default();
+            let mut scan = Vec::new();
+            for g in profile::thin(&grid, false) {
+                let mut own = vec![g];
+                own.extend_from_slice(&rest);
+                let data: Vec<Experiment> = stage
+                    .train
+                    .iter()
+                    .map(|e| effect.transform(&*model, e, &own, ctx.actuator))
+                    .collect::<Result<_>>()?;
+                if let Some(c) = predicted(&data, &with_own(&base, &own_idx, &own)) {
+                    scan.push((g, c));
+                }
+            }
+            let best = scan.iter().map(|s| s.1).fold(f64::INFINITY, f64::min);
+            if !best.is_finite() {
+                return Err(Error::TooFewSamples {
+                    samples: 0,
+                    params: 1,
+                });
+            }
+            Ok(Screening {
+                predicted_cost: best,
+                scan,
+            })
+        }
+    }
+}
+
+/// The fit of `stage` extended by `effect` on `actuator`, judged (one candidate, no
+/// screening).
+pub fn fit_one(
+    effect: &Arc<dyn Effect>,
+    actuator: Option<&str>,
+    stage: &Stage,
+    ctx: &Context,
+    original_valid: &[Experiment],
+    settings: &FitSettings,
+) -> Result<Fitted> {
+    let ctx = ctx.on(actuator);
+    effect
+        .applies(&ctx)
+        .map_err(|why| Error::UnknownModel { name: why })?;
+    fit_candidate(effect, stage, &ctx, original_valid, settings, None)
+}
+
+/// Largest long-run variance factor of a residual.
+pub const MAX_INFLATION: f64 = 25.0;
+
+/// The long-run variance factor of `fit`'s training residuals: `(1 + rho) / (1 - rho)` with
+/// `rho` the lag-one autocorrelation of a channel's residuals (an AR(1) reading), the largest
+/// over the channels, at least 1 and at most [`MAX_INFLATION`]. White residuals give 1: the
+/// Gauss-Newton covariance is then right; coloured ones (a dynamic error, the random
+/// lateness of logged command switches) make it too small by about this factor.
+pub fn residual_inflation(
+    model: &dyn OeModel,
+    fit: &OeReport,
+    data: &[Experiment],
+    control: &StepControl,
+) -> f64 {
+    let outputs = model.outputs();
+    let mut worst: f64 = 1.0;
+    let mut acc = vec![(0.0, 0.0); outputs.len()];
+    for (k, e) in data.iter().enumerate() {
+        let Some(x0) = fit.initial_states.get(k) else {
+            continue;
+        };
+        let Ok(s) = sim::simulate(model, e, &fit.params, x0, &[], control) else {
+            return 1.0;
+        };
+        for (c, name) in outputs.iter().enumerate() {
+            let Some(m) = e.channel(name) else { continue };
+            let r: Vec<f64> = m.iter().zip(s.output(c)).map(|(a, b)| a - b).collect();
+            let mut prev: Option<f64> = None;
+            for v in r {
+                if !v.is_finite() {
+                    // Inserted samples (a placed switch) carry no measurement: skip them.
+                    continue;
+                }
+                if let Some(p) = prev {
+                    acc[c].0 += p * v;
+                }
+                acc[c].1 += v * v;
+                prev = Some(v);
+            }
+        }
+    }
+    for (num, den) in acc {
+        if den > 0.0 {
+            let rho = (num / den).clamp(0.0, 0.999);
+            worst = worst.max((1.0 + rho) / (1.0 - rho));
+        }
+    }
+    worst.min(MAX_INFLATION)
+}
+
+/// Scales a fit's standard errors and intervals by `sqrt(factor)`.
+fn inflate(fit: &mut OeReport, factor: f64) {
+    if !(factor > 1.0) {
+        return;
+    }
+    let s = factor.sqrt();
+    for j in 0..fit.params.len() {
+        fit.std_errors[j] *= s;
+        let (lo, hi) = fit.ci95[j];
+        let v = fit.params[j];
+        fit.ci95[j] = (v - (v - lo) * s, v + (hi - v) * s);
+    }
+    fit.covariance *= factor;
+}
+
+/// The correlation of parameters `a` and `b` (by name) in a fit's covariance, when both
+/// were free.
+pub fn correlation(fit: &OeReport, a: &str, b: &str) -> Option<f64> {
+    let free: Vec<usize> = (0..fit.params.len()).filter(|&j| fit.free[j]).collect();
+    let at = |n: &str| {
+        let j = fit.param_names.iter().position(|m| m == n)?;
+        free.iter().position(|&f| f == j)
+    };
+    let (i, j) = (at(a)?, at(b)?);
+    let c = &fit.covariance;
+    let r = c[(i, j)] / (c[(i, i)] * c[(j, j)]).sqrt();
+    r.is_finite().then_some(r)
+}
+
+fn candidate(
+    effect: &Arc<dyn Effect>,
+    actuator: Option<&str>,
+    stage: &Stage,
+    ctx: &Context,
+    original_valid: &[Experiment],
+    settings: &FitSettings,
+    screening: Option<&Screening>,
 ) -> Candidate {
     let t0 = Instant::now();
-    let outcome = match effect.applies(ctx) {
+    let ctx = ctx.on(actuator);
+    let outcome = match effect.applies(&ctx) {
         Err(why) => Outcome::NotApplicable(why),
-        Ok(()) => match fit_candidate(effect, stage, ctx, original_valid, settings) {
+        Ok(()) => match fit_candidate(effect, stage, &ctx, original_valid, settings, screening) {
             Ok(f) => Outcome::Fitted(Box::new(f)),
             Err(e) => Outcome::Failed(e.to_string()),
         },
     };
     Candidate {
         effect: effect.name(),
+        actuator: actuator.map(str::to_string),
         outcome,
         seconds: t0.elapsed().as_secs_f64(),
     }
 }
 
-/// Weighted training cost of `model` at `params` without fitting (initial states given).
-fn fixed_cost(
+/// The best (lowest-cost) successful fit of `model` from each start, or the last error.
+fn best_fit(
     model: &dyn OeModel,
-    data: &[Experiment],
-    params: &[f64],
-    x0s: &[Vec<f64>],
-    sigma: &[f64],
-    control: &StepControl,
-) -> Result<f64> {
-    let mut sims = Vec::with_capacity(data.len());
-    for (e, x0) in data.iter().zip(x0s) {
-        sims.push(sim::simulate(model, e, params, x0, &[], control)?);
+    train: &[Experiment],
+    tries: Vec<(Vec<f64>, &OeParams)>,
+) -> Result<OeReport> {
+    let mut best: Option<OeReport> = None;
+    let mut last_err = None;
+    for (start, o) in tries {
+        match oe::fit(model, train, &start, o.clone()) {
+            Ok(f) if f.cost.is_finite() && best.as_ref().is_none_or(|b| f.cost < b.cost) => {
+                best = Some(f)
+            }
+            Ok(_) => {}
+            Err(e) => last_err = Some(e),
+        }
     }
-    Ok(score(&model.outputs(), data, &sims, sigma).0)
+    best.ok_or_else(|| {
+        last_err.unwrap_or(Error::TooFewSamples {
+            samples: 0,
+            params: 1,
+        })
+    })
 }
 
 fn fit_candidate(
@@ -374,64 +668,39 @@ fn fit_candidate(
     ctx: &Context,
     original_valid: &[Experiment],
     settings: &FitSettings,
+    screening: Option<&Screening>,
 ) -> Result<Fitted> {
-    let model = effect.extend(stage.chain.model().clone(), ctx)?;
-    let n_chain = stage.fit.params.len();
+    let (chain, own_idx, base) = prepare(effect, stage, ctx)?;
+    let model = chain.model().clone();
     let specs = model.params();
-    let n_own = specs.len() - n_chain;
     let control = &settings.oe.step_control;
-    let mut chain = stage.chain.clone();
-    let profiled = effect.profile(ctx);
-    chain.push(effect.clone(), model.clone(), profiled.is_some());
-    let fixed = chain.fixed();
-    let oe_params = settings.oe_params(&*model, fixed);
-    // For second opinions (a restart, a dead time at its bound): a shorter fit.
+    let oe_params = settings.oe_params(&*model, chain.fixed());
+    // For second opinions (a restart, another start of an implausible fit): a shorter fit.
     let short = OeParams {
         max_iterations: oe_params.max_iterations.min(15),
         ..oe_params.clone()
     };
+    let with_own = |base: &[f64], own: &[f64]| with_own(base, &own_idx, own);
     let starts = effect.starts(ctx);
-    let with_base = |base: &[f64], own: &[f64]| -> Vec<f64> {
-        let mut p = base.to_vec();
-        p.extend_from_slice(own);
-        p
-    };
-    let (fit, train, own_se0) = match profiled {
+    let (fit, train, profiled) = match effect.profile(ctx) {
         None => {
             // Every start: the effect's own values on the current fit's parameters, then on
             // the restart (shorter), then the effect's full start.
             let mut tries: Vec<(Vec<f64>, &OeParams)> = starts
                 .iter()
-                .map(|s| (with_base(&stage.fit.params, s), &oe_params))
+                .map(|s| (with_own(&base, s), &oe_params))
                 .collect();
-            if let Some(r) = &stage.restart {
-                tries.extend(starts.iter().map(|s| (with_base(r, s), &short)));
+            if let Some((names, values)) = &stage.restart {
+                let r = by_name(&specs, names, values);
+                tries.extend(starts.iter().map(|s| (with_own(&r, s), &short)));
             }
             if let Some(full) = effect.full_start(ctx)
-                && full.len() == n_chain + n_own
+                && full.len() == specs.len()
                 && full.iter().all(|v| v.is_finite())
             {
                 tries.push((full, &oe_params));
             }
-            let mut best: Option<OeReport> = None;
-            let mut last_err = None;
-            for (start, o) in tries {
-                match oe::fit(&*model, &stage.train, &start, o.clone()) {
-                    Ok(f) if best.as_ref().is_none_or(|b| f.cost < b.cost) => best = Some(f),
-                    Ok(_) => {}
-                    Err(e) => last_err = Some(e),
-                }
-            }
-            let fit = match (best, last_err) {
-                (Some(f), _) => f,
-                (None, Some(e)) => return Err(e),
-                (None, None) => {
-                    return Err(crate::Error::TooFewSamples {
-                        samples: 0,
-                        params: n_own,
-                    });
-                }
-            };
+            let fit = best_fit(&*model, &stage.train, tries)?;
             (fit, stage.train.clone(), None)
         }
         Some(grid) => {
@@ -445,157 +714,94 @@ fn fit_candidate(
                 stage
                     .train
                     .iter()
-                    .map(|e| effect.transform(&*model, e, &own_at(g)))
+                    .map(|e| effect.transform(&*model, e, &own_at(g), ctx.actuator))
                     .collect()
             };
-            // Start from the smooth approximant's fit when the effect has one, else from a
-            // scan with the other parameters held (biased towards zero: they compensate
-            // the effect in part).
-            let h = if grid.len() > 1 {
-                (grid[1] - grid[0]).abs()
-            } else {
-                0.1
+            let prob = ProfileProblem {
+                model: &*model,
+                index: own_idx[0],
+                grid,
+                start: with_own(&base, &own_at(0.0)),
+                oe: oe_params.clone(),
+                inflation: 1.0,
+                at_zero: Some(stage.fit.cost),
+                scan: screening.map(|s| s.scan.clone()).filter(|s| !s.is_empty()),
             };
-            let mut base = stage.fit.params.clone();
-            let lo = grid.iter().copied().fold(f64::INFINITY, f64::min);
-            let hi = grid.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-            let approx = effect
-                .approximant(stage.chain.model().clone(), ctx)
-                .and_then(|m| m.ok())
-                .and_then(|m| {
-                    let mut start = base.clone();
-                    start.extend(m.params()[n_chain..].iter().map(|p| p.value));
-                    // Only a start for the exact profile: a loose, short fit.
-                    let mut o = settings.oe_params(&*m, stage.chain.fixed());
-                    o.max_iterations = 12;
-                    o.cost_tolerance = 1e-4;
-                    oe::fit(&*m, &stage.train, &start, o).ok()
-                });
-            let mut at_bound = false;
-            let g0 = match approx {
-                Some(f) => {
-                    base = f.params[..n_chain].to_vec();
-                    let specs = effect
-                        .approximant(stage.chain.model().clone(), ctx)
-                        .and_then(|m| m.ok())
-                        .map(|m| m.params()[n_chain].lower)
-                        .unwrap_or(f64::NEG_INFINITY);
-                    at_bound = f.params[n_chain] <= specs * (1.0 + 1e-6);
-                    f.params[n_chain].clamp(lo + h, hi - h)
-                }
-                None => {
-                    let mut scan_best = (0.0, f64::INFINITY);
-                    for &g in &grid {
-                        let d = data_at(g)?;
-                        if let Ok(c) = fixed_cost(
-                            &*model,
-                            &d,
-                            &with_base(&base, &own_at(g)),
-                            &stage.fit.initial_states,
-                            settings.sigma,
-                            control,
-                        ) && c < scan_best.1
-                        {
-                            scan_best = (g, c);
-                        }
-                    }
-                    scan_best.0
-                }
-            };
-            // Exact fits at g0 - h, g0, g0 + h; while the lowest is at an end, walk that way
-            // (at most 12 steps, inside the grid) until the minimum is bracketed; then the
-            // parabola's vertex.
-            let exact =
-                |g: f64, from: &[f64], o: &OeParams| -> Option<(f64, OeReport, Vec<Experiment>)> {
-                    let d = data_at(g).ok()?;
-                    oe::fit(&*model, &d, &with_base(from, &own_at(g)), o.clone())
-                        .ok()
-                        .map(|f| (g, f, d))
-                };
-            let mut fits: Vec<(f64, OeReport, Vec<Experiment>)> = Vec::new();
-            let mut curvature = None;
-            if at_bound {
-                // No delay the data can see: one short fit at the bound from the current
-                // model's own fit (the approximant's parameters traded the delay for other
-                // terms, and a start from them took the full 40 iterations to undo).
-                fits.extend(exact(g0, &stage.fit.params, &short));
-            } else {
-                let mut tri: Vec<(f64, OeReport, Vec<Experiment>)> = [g0 - h, g0, g0 + h]
-                    .iter()
-                    .filter_map(|&g| exact(g, &base, &oe_params))
-                    .collect();
-                for _ in 0..12 {
-                    if tri.len() != 3 {
-                        break;
-                    }
-                    let (cm, c0, cp) = (tri[0].1.cost, tri[1].1.cost, tri[2].1.cost);
-                    let down = cm < c0 && cm <= cp && tri[0].0 - h >= lo - 1e-9;
-                    let up = cp < c0 && cp < cm && tri[2].0 + h <= hi + 1e-9;
-                    if !down && !up {
-                        break;
-                    }
-                    let (edge, from) = if down {
-                        (tri[0].0 - h, tri[0].1.params[..n_chain].to_vec())
-                    } else {
-                        (tri[2].0 + h, tri[2].1.params[..n_chain].to_vec())
-                    };
-                    let Some(new) = exact(edge, &from, &oe_params) else {
-                        break;
-                    };
-                    if down {
-                        fits.push(tri.pop().expect("three"));
-                        tri.insert(0, new);
-                    } else {
-                        fits.push(tri.remove(0));
-                        tri.push(new);
+            let mut prof = profile::search(&prob, &data_at)?;
+            let inflation = residual_inflation(&*model, &prof.fit, &prof.data, control);
+            prof.set_interval(inflation);
+            let mut fit = prof.fit;
+            inflate(&mut fit, inflation);
+            // The other parameters carry the profiled one's uncertainty along the valley:
+            // var(theta_j) += (d theta_j / d g)^2 var(g).
+            if let Some(slope) = &prof.slope {
+                let tq = oe::student_t_975((fit.n_residuals - fit.n_unknowns).max(1) as f64);
+                for j in 0..fit.params.len() {
+                    if fit.free[j] && slope[j].is_finite() {
+                        let se = fit.std_errors[j].hypot(slope[j] * prof.std_error);
+                        fit.std_errors[j] = se;
+                        fit.ci95[j] = (fit.params[j] - tq * se, fit.params[j] + tq * se);
                     }
                 }
-                if tri.len() == 3 {
-                    let (gm, g1) = (tri[0].0, tri[1].0);
-                    let (cm, c0, cp) = (tri[0].1.cost, tri[1].1.cost, tri[2].1.cost);
-                    let a = (cp + cm - 2.0 * c0) / (2.0 * h * h);
-                    if a > 0.0 {
-                        let b = (cp - cm) / (2.0 * h);
-                        let gv = (g1 - b / (2.0 * a)).clamp(gm, g1 + h);
-                        let from = tri[1].1.params[..n_chain].to_vec();
-                        fits.extend(exact(gv, &from, &oe_params));
-                        curvature = Some(a);
-                    }
-                }
-                fits.extend(tri);
             }
-            if fits.is_empty() {
-                let d = data_at(g0)?;
-                let f = oe::fit(
-                    &*model,
-                    &d,
-                    &with_base(&base, &own_at(g0)),
-                    oe_params.clone(),
-                )?;
-                fits.push((g0, f, d));
-            }
-            let (_, fit, d) = fits
-                .into_iter()
-                .min_by(|a, b| a.1.cost.total_cmp(&b.1.cost))
-                .expect("at least one fit");
-            // Profile standard error: the cost rises by s^2 one standard error away.
-            let se = curvature
-                .map(|a| (fit.noise_scale / a).sqrt())
-                .unwrap_or(f64::NAN);
-            (fit, d, Some(se))
+            let extra = (prof.interval, prof.std_error, prof.curve);
+            (fit, prof.data, Some(extra))
         }
     };
-    let own: Vec<(String, f64, f64)> = (0..n_own)
-        .map(|k| {
-            let j = n_chain + k;
-            let se = if k == 0 && own_se0.is_some() {
-                own_se0.unwrap_or(f64::NAN)
-            } else {
-                fit.std_errors[j]
+    let mut fit = fit;
+    let mut plaus = plausibility::check(
+        settings.base,
+        &model,
+        &fit.params,
+        &fit.std_errors,
+        &train,
+        settings.reference,
+    );
+    if !plaus.passed && profiled.is_none() {
+        // Other starts: the nominal fit's parameters (before any accepted effect) and the
+        // restart, with each of the effect's starts; the plausible fit of least cost wins.
+        let nominal = by_name(&specs, settings.nominal.0, settings.nominal.1);
+        let mut tries: Vec<Vec<f64>> = starts.iter().map(|s| with_own(&nominal, s)).collect();
+        if let Some((names, values)) = &stage.restart {
+            let r = by_name(&specs, names, values);
+            tries.extend(starts.iter().map(|s| with_own(&r, s)));
+        }
+        for start in tries {
+            let Ok(f) = oe::fit(&*model, &train, &start, short.clone()) else {
+                continue;
             };
-            (specs[j].name.clone(), fit.params[j], se)
-        })
+            let p = plausibility::check(
+                settings.base,
+                &model,
+                &f.params,
+                &f.std_errors,
+                &train,
+                settings.reference,
+            );
+            if p.passed && (!plaus.passed || f.cost < fit.cost) {
+                fit = f;
+                plaus = p;
+            }
+        }
+    }
+    // Standard errors and intervals that hold for coloured residuals (a model error, command
+    // timing): the Gauss-Newton covariance times the residual's long-run variance factor. A
+    // profiled parameter got its factor in its interval above.
+    if profiled.is_none() {
+        let factor = residual_inflation(&*model, &fit, &train, control);
+        inflate(&mut fit, factor);
+    }
+    let mut own: Vec<(String, f64, f64)> = own_idx
+        .iter()
+        .map(|&j| (specs[j].name.clone(), fit.params[j], fit.std_errors[j]))
         .collect();
+    let mut intervals: Vec<(f64, f64)> = own_idx.iter().map(|&j| fit.ci95[j]).collect();
+    let mut curve = Vec::new();
+    if let Some((iv, se, c)) = profiled {
+        own[0].2 = se;
+        intervals[0] = iv;
+        curve = c;
+    }
     let valid = chain.transform(original_valid, &fit.params)?;
     let held = held_out(&*model, &fit.params, &valid, settings.sigma, control)?;
     let gain = round_gain(&stage.held.fit_percent, &held.fit_percent);
@@ -616,8 +822,12 @@ fn fit_candidate(
             train: &train,
         },
     );
+    let description = effect.describe(ctx, &own);
     let th = settings.thresholds;
     let mut failed = Vec::new();
+    if !plaus.passed {
+        failed.push(format!("implausible: {}", plaus.problems.join("; ")));
+    }
     if th.require_signature && !signature.passed {
         failed.push("no signature in the data".to_string());
     }
@@ -650,14 +860,18 @@ fn fit_candidate(
     let fit_percent = held.fit_percent.clone();
     Ok(Fitted {
         own,
+        intervals,
+        description,
         fit_percent,
         gain,
         cost_reduction,
         delta_bic,
         delta_aic,
         signature,
+        plausibility: plaus.clone(),
         significant: failed.is_empty(),
         failed,
+        profile: curve,
         stage: Stage {
             chain,
             fit,
@@ -665,6 +879,61 @@ fn fit_candidate(
             valid,
             held,
             restart: None,
+            plausibility: plaus,
         },
     })
+}
+
+/// The stage with its profiled parameter `name` searched again over `grid` (all other
+/// parameters re-fitted), on the original training data `train` (before any transform):
+/// a nuisance that the nominal model estimated (the command timing) is re-estimated once
+/// effects have been added; with the parameter's standard error and interval. `None` when
+/// the search fails or does not lower the cost.
+pub fn reprofile(
+    stage: &Stage,
+    name: &str,
+    grid: Vec<f64>,
+    train: &[Experiment],
+    original_valid: &[Experiment],
+    settings: &FitSettings,
+) -> Option<(Stage, f64, (f64, f64))> {
+    let model = stage.chain.model().clone();
+    let index = stage.fit.param_names.iter().position(|n| n == name)?;
+    let control = &settings.oe.step_control;
+    let params_at = |g: f64| {
+        let mut p = stage.fit.params.clone();
+        p[index] = g;
+        p
+    };
+    let data_at = |g: f64| stage.chain.transform(train, &params_at(g));
+    let prob = ProfileProblem {
+        model: &*model,
+        index,
+        grid,
+        start: stage.fit.params.clone(),
+        oe: settings.oe_params(&*model, stage.chain.fixed()),
+        inflation: 1.0,
+        at_zero: None,
+        scan: None,
+    };
+    let mut prof = profile::search(&prob, &data_at).ok()?;
+    if !(prof.fit.cost < stage.fit.cost) {
+        return None;
+    }
+    let inflation = residual_inflation(&*model, &prof.fit, &prof.data, control);
+    prof.set_interval(inflation);
+    let mut fit = prof.fit;
+    inflate(&mut fit, inflation);
+    let valid = stage.chain.transform(original_valid, &fit.params).ok()?;
+    let held = held_out(&*model, &fit.params, &valid, settings.sigma, control).ok()?;
+    let stage = Stage {
+        chain: stage.chain.clone(),
+        fit,
+        train: prof.data,
+        valid,
+        held,
+        restart: stage.restart.clone(),
+        plausibility: stage.plausibility.clone(),
+    };
+    Some((stage, prof.std_error, prof.interval))
 }

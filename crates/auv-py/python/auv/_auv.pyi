@@ -119,6 +119,7 @@ def diagnose_model(
     vehicle: Optional[Vehicle] = None,
     params: Sequence[str] = ...,
     outputs: Sequence[str] = ...,
+    command_timing: bool = True,
 ) -> Tuple[str, bool, List[Tuple[str, Arr, List[str], Arr, Arr, Arr]]]: ...
 def linearize_vehicle(
     vehicle: Vehicle, speed_mps: Optional[float] = None, model: Optional[str] = None

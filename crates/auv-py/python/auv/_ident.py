@@ -270,6 +270,7 @@ def identify(
         vehicle,
         list(params),
         list(outputs),
+        bool(command_timing),
     )
     rep = json.loads(report_json)
     traces = [_trace(n, t, list(o), m, {"model": s}) for (n, t, o, m, s) in runs]
@@ -300,6 +301,7 @@ def diagnose(
     units: Optional[Mapping[str, str]] = None,
     params: Sequence[str] = (),
     outputs: Sequence[str] = (),
+    command_timing: bool = True,
 ) -> Diagnosis:
     """Diagnoses a model on measured data, as ``auv diagnose`` does: fits the nominal model,
     describes what its simulation of held-out data gets wrong (``symptoms``), tries every
@@ -309,7 +311,10 @@ def diagnose(
 
     Data and model arguments (a 6-DOF vehicle with ``params`` included) as for
     :func:`identify`. ``effects`` restricts the candidates by name;
-    ``threads`` for the candidate fits (0: all cores). The GIL is released while it runs.
+    ``threads`` for the candidate fits (0: all cores). ``command_timing=False`` simulates
+    logged command switches at their rows instead of placing them inside their sample
+    intervals. A finding of an effect on one actuator names it (``finding["actuator"]``, e.g.
+    ``"delta_r"``). The GIL is released while it runs.
     """
     rename = dict(rename or {})
     units = dict(units or {})
@@ -328,6 +333,7 @@ def diagnose(
         vehicle,
         list(params),
         list(outputs),
+        bool(command_timing),
     )
     rep = json.loads(report_json)
     traces = [_trace(n, t, list(o), m, {"nominal": sn, "extended": se}) for (n, t, o, m, sn, se) in runs]

@@ -6,120 +6,69 @@
 //! differentiable in `tau_d` by dual numbers through a zero-order-hold table. It is
 //! realised on the data instead: the command column is shifted by `tau_d` and a sample (with
 //! missing outputs) is inserted at every shifted switching instant, so the simulation still
-//! switches exactly there. `tau_d` is found by a profile search (the other parameters
-//! re-fitted at each value): the second-order Pade approximant
-//! `exp(-s tau) ~ (1 - s tau/2 + (s tau)^2/12) / (1 + s tau/2 + (s tau)^2/12)
-//! = 1 - (12/tau) s / (s^2 + (6/tau) s + 12/tau^2)` (two states) is fitted by Gauss-Newton
-//! with `tau_d` free, which lands within a few percent for dynamics slower than `1 / tau`;
-//! exact fits 0.05 s either side of it and at the vertex of the parabola through them then
-//! give `tau_d`, and the parabola's curvature its standard error. Delays from 0.02 s to 3 s are searched (a command logged late, a negative
-//! delay, has a right-half-plane Pade pole and is not a candidate). When the approximant's
-//! fit ends at its lower bound of 0.1 s, the delay is not refined further and the candidate
-//! is reported at that bound (it then fails the thresholds).
+//! switches exactly there. `tau_d` is found by a global profile search
+//! ([`crate::diagnose::profile`]): the whole range from 0 to [`MAX_DELAY_SECS`] is scanned
+//! with exact simulations, the other parameters re-fitted at each delay (continued from the
+//! neighbouring delay), and the best grid point refined by a parabola through exact fits.
+//! The interval of `tau_d` comes from the profile itself (where the cost rises by the 95%
+//! chi-square quantile times the noise scale), so it is never "infinite standard errors".
+//! A local search from a Pade approximant, as before, lands on the wrong minimum when the
+//! delay is long against the dynamics (1.5 s against 1 s time constants).
 //!
-//! A first-order actuator lag with time constant `T` looks, to dynamics slower than `1/T`,
-//! like a dead time of `T`: it is named by the same effect, with `tau_d` about `T`.
+//! A candidate for each actuator input the data excites. A first-order actuator lag is a
+//! different effect (`actuator_lag`); both can be found in one record, and the held-out cost
+//! tells which one the data shows.
 //!
-//! Parameter `tau_d` (s). Signature: `|tau_d|` is at least 0.05 s and more than three
-//! standard errors from zero.
+//! Parameter `tau_d_<input>` (s). Signature: `tau_d` is at least 0.05 s and its profile
+//! interval excludes zero.
 
 use crate::data::Experiment;
 use crate::diagnose::effect::{CandidateFit, Context, Effect, Signature, fmt_num};
-use crate::diagnose::wrap::{
-    DynModel, Names, actuator_input, inner_output, inner_rhs, with_inputs, wrapper_model,
-};
-use crate::error::{Error, Result};
-use crate::model::{Equations, OeModel, ParamSpec};
-use auv_core::Real;
-use std::sync::Arc;
+use crate::diagnose::words::actuator_words;
+use crate::diagnose::wrap::{DynModel, Extension, Names, Wrapped};
+use crate::error::Result;
+use crate::model::{OeModel, ParamSpec};
 
 /// The `actuator_delay` effect.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct ActuatorDelay;
 
-/// The inner model with a parameter that acts on the data only.
-struct Model {
-    inner: DynModel,
-    names: Names,
-}
+/// The longest dead time searched, s.
+pub const MAX_DELAY_SECS: f64 = 3.0;
 
-impl Model {
-    fn init(&self, first: &dyn Fn(&str) -> Option<f64>, p: &[f64], x0: &mut [f64]) {
-        self.inner
-            .initial_state(first, &p[..self.names.n_inner], x0)
+/// The parameter that acts on the data only: the equations are the inner model's.
+struct OnData;
+
+impl Extension for OnData {
+    fn affine(&self) -> bool {
+        true
     }
 }
 
-impl<T: Real> Equations<T> for Model
-where
-    DynModel: Equations<T>,
-{
-    fn rhs(&self, t: f64, x: &[T], u: &[T], p: &[T], dx: &mut [T]) {
-        inner_rhs!(self.inner, t, x, u, &p[..self.names.n_inner], dx);
-    }
-    fn output(&self, x: &[T], u: &[T], p: &[T], y: &mut [T]) {
-        inner_output!(self.inner, x, u, &p[..self.names.n_inner], y);
-    }
+/// The parameter name of the dead time of `input`.
+pub fn delay_name(input: &str) -> String {
+    format!("tau_d_{input}")
 }
 
-wrapper_model!([] Model);
-
-/// Smallest dead time the Pade approximant is fitted with, s: below it the approximant's
-/// poles (`|s| ~ 3.5 / tau`) make the simulation stiff for an explicit integrator. A fit that
-/// ends there means "no delay the data can see" and the profile is not refined.
-pub const PADE_MIN_SECS: f64 = 0.1;
-
-/// The second-order Pade approximant of the dead time: states `z1, z2` with
-/// `z1' = z2`, `z2' = delta - (12/tau^2) z1 - (6/tau) z2`, and the inner model driven by
-/// `delta - (12/tau) z2`.
-struct Pade {
-    inner: DynModel,
-    names: Names,
-    input: usize,
-    input_name: String,
+/// The profile grid: from the step (a twentieth of the median sample interval, at least
+/// 0.02 s, at most 0.1 s) to [`MAX_DELAY_SECS`] or a tenth of the shortest record.
+pub fn delay_grid(train: &[Experiment]) -> Vec<f64> {
+    let mut dts: Vec<f64> = train
+        .iter()
+        .flat_map(|e| e.t().windows(2).map(|w| w[1] - w[0]).collect::<Vec<_>>())
+        .filter(|d| *d > 0.0)
+        .collect();
+    dts.sort_by(f64::total_cmp);
+    let dt = dts.get(dts.len() / 2).copied().unwrap_or(0.5);
+    let h = (dt / 5.0).clamp(0.02, 0.1);
+    let shortest = train
+        .iter()
+        .map(|e| e.duration_secs())
+        .fold(f64::INFINITY, f64::min);
+    let hi = MAX_DELAY_SECS.min(0.1 * shortest).max(h);
+    let n = (hi / h).round() as usize;
+    (1..=n).map(|k| k as f64 * h).collect()
 }
-
-impl Pade {
-    fn init(&self, first: &dyn Fn(&str) -> Option<f64>, p: &[f64], x0: &mut [f64]) {
-        let (n, nx) = (self.names.n_inner, self.names.nx_inner);
-        self.inner.initial_state(first, &p[..n], &mut x0[..nx]);
-        let tau = p[n];
-        // At rest under the first command.
-        x0[nx] = first(&self.input_name).unwrap_or(0.0) * tau * tau / 12.0;
-        x0[nx + 1] = 0.0;
-    }
-
-    /// `f` of the inputs with the command replaced by the approximant's output.
-    #[inline(always)]
-    fn command<T: Real, R>(&self, x: &[T], u: &[T], p: &[T], f: impl FnOnce(&[T]) -> R) -> R {
-        let (n, nx) = (self.names.n_inner, self.names.nx_inner);
-        let v = u[self.input] - x[nx + 1] * 12.0 / p[n];
-        with_inputs(u, |b| b[self.input] = v, f)
-    }
-}
-
-impl<T: Real> Equations<T> for Pade
-where
-    DynModel: Equations<T>,
-{
-    fn rhs(&self, t: f64, x: &[T], u: &[T], p: &[T], dx: &mut [T]) {
-        let (n, nx) = (self.names.n_inner, self.names.nx_inner);
-        self.command(x, u, p, |ue| {
-            inner_rhs!(self.inner, t, &x[..nx], ue, &p[..n], &mut dx[..nx])
-        });
-        let tau = p[n];
-        dx[nx] = x[nx + 1];
-        dx[nx + 1] = u[self.input] - x[nx] * 12.0 / (tau * tau) - x[nx + 1] * 6.0 / tau;
-    }
-    fn output(&self, x: &[T], u: &[T], p: &[T], y: &mut [T]) {
-        let (n, nx) = (self.names.n_inner, self.names.nx_inner);
-        self.command(x, u, p, |ue| {
-            inner_output!(self.inner, &x[..nx], ue, &p[..n], y)
-        });
-    }
-}
-
-wrapper_model!([] Pade);
 
 /// The experiment with channel `input` delayed by `tau_secs`: the command at `t` is the
 /// logged one at `t - tau` (held; the first value before the start), and a sample with every
@@ -184,67 +133,62 @@ impl Effect for ActuatorDelay {
         "actuator_delay"
     }
 
+    fn per_actuator(&self) -> bool {
+        true
+    }
+
     fn applies(&self, ctx: &Context) -> std::result::Result<(), String> {
-        let (_, name) = actuator_input(&**ctx.model).ok_or("the model has no actuator input")?;
-        if ctx.has_param("tau_d") {
+        let name = ctx.actuator_name()?;
+        if ctx.has_param(&delay_name(name)) {
             return Err("already in the model".into());
         }
-        if !ctx.has_column(&name) {
+        if !ctx.has_column(name) {
             return Err(format!("needs the command `{name}`"));
         }
         Ok(())
     }
 
-    fn extend(&self, inner: DynModel, _ctx: &Context) -> Result<DynModel> {
-        if actuator_input(&*inner).is_none() {
-            return Err(Error::MissingColumn {
-                model: inner.name(),
-                column: "an actuator input".into(),
-            });
-        }
-        let names = Names::of(&*inner, self.name(), vec![ParamSpec::free("tau_d", 0.0)]);
-        Ok(Arc::new(Model { inner, names }))
+    fn extend(&self, inner: DynModel, ctx: &Context) -> Result<DynModel> {
+        ctx.actuator_in(&*inner)?;
+        let name = ctx.actuator.unwrap_or_default();
+        let names = Names::of(
+            &*inner,
+            self.name(),
+            vec![ParamSpec::free(delay_name(name), 0.0)],
+        );
+        Ok(Wrapped::wrap(inner, names, OnData))
     }
 
     fn starts(&self, _ctx: &Context) -> Vec<Vec<f64>> {
         vec![vec![0.0]]
     }
 
-    fn profile(&self, _ctx: &Context) -> Option<Vec<f64>> {
-        Some((1..=60).map(|k| k as f64 * 0.05).collect())
+    fn profile(&self, ctx: &Context) -> Option<Vec<f64>> {
+        Some(delay_grid(ctx.train))
     }
 
-    fn approximant(&self, inner: DynModel, _ctx: &Context) -> Option<Result<DynModel>> {
-        let (input, input_name) = actuator_input(&*inner)?;
-        let mut names = Names::of(
-            &*inner,
-            "pade_delay",
-            vec![ParamSpec::bounded("tau_d", 0.3, PADE_MIN_SECS, 3.0)],
-        );
-        names.states.push(format!("{input_name}_pade1"));
-        names.states.push(format!("{input_name}_pade2"));
-        Some(Ok(Arc::new(Pade {
-            inner,
-            names,
-            input,
-            input_name,
-        })))
+    fn transform(
+        &self,
+        _model: &dyn OeModel,
+        exp: &Experiment,
+        own: &[f64],
+        actuator: Option<&str>,
+    ) -> Result<Experiment> {
+        delay_channel(exp, actuator.unwrap_or_default(), own[0])
     }
 
-    fn transform(&self, model: &dyn OeModel, exp: &Experiment, own: &[f64]) -> Result<Experiment> {
-        let (_, input) = actuator_input(model).ok_or_else(|| Error::MissingColumn {
-            model: model.name(),
-            column: "an actuator input".into(),
-        })?;
-        delay_channel(exp, &input, own[0])
+    fn describe(&self, ctx: &Context, own: &[(String, f64, f64)]) -> String {
+        format!(
+            "{} dead time {} s",
+            actuator_words(ctx.actuator.unwrap_or_default()),
+            fmt_num(own[0].1)
+        )
     }
 
     fn signature(&self, ctx: &Context, fit: &CandidateFit) -> Signature {
-        let (tau, se) = fit.own("tau_d");
-        let input = actuator_input(&**ctx.model)
-            .map(|x| x.1)
-            .unwrap_or_default();
-        let z = if se > 0.0 {
+        let (_, tau, se) = &fit.own[0];
+        let input = ctx.actuator.unwrap_or_default();
+        let z = if *se > 0.0 {
             tau.abs() / se
         } else {
             f64::INFINITY
@@ -252,9 +196,8 @@ impl Effect for ActuatorDelay {
         Signature::new(
             tau.abs() >= 0.05 && z > 3.0,
             format!(
-                "the response follows the logged {input} {} s {} (profile minimum, {:.1} standard errors from zero)",
+                "the response follows the logged {input} {} s late (global profile minimum, {:.1} standard errors from zero)",
                 fmt_num(tau.abs()),
-                if tau >= 0.0 { "late" } else { "early" },
                 z
             ),
         )

@@ -12,48 +12,45 @@
 //! yaw in the ratio of the rudder gains. Not a candidate for `speed` (horizontal) or
 //! `dof:<axis>` (whose `g` already is this load).
 //!
-//! Parameter `Z_0` or `Y_0`, starts at zero. Signature: more than three standard errors from
-//! zero.
+//! For a 6-DOF vehicle file the net weight acts through the vehicle's own equations: the
+//! buoyancy is changed so that `W - B` is the parameter `W_minus_B` (N, positive: heavy),
+//! acting at the centre of buoyancy in `g(eta)`, and, when the data has the pitch `theta`,
+//! the centre of buoyancy's longitudinal position `x_B` (m) is freed as well (a trim moment
+//! `B x_B`).
+//!
+//! Parameter `Z_0` or `Y_0` (or `W_minus_B`, `x_B`), starts at zero (the file's `x_B`).
+//! Signature: `Z_0`, `Y_0` or `W_minus_B` more than three standard errors from zero.
 
-use crate::diagnose::effect::{CandidateFit, Context, Effect, Signature};
-use crate::diagnose::wrap::{DynModel, Names, inner_output, inner_rhs, wrapper_model};
+use crate::diagnose::effect::{
+    CandidateFit, Context, Effect, Signature, VehicleParamSpec, fmt_num,
+};
+use crate::diagnose::wrap::{DynModel, Extension, Inner, Names, Wrapped};
 use crate::error::{Error, Result};
 use crate::model::{Equations, OeModel, ParamSpec};
 use auv_core::Real;
-use std::sync::Arc;
 
 /// The `buoyancy_offset` effect.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct BuoyancyOffset;
 
-struct Model {
-    inner: DynModel,
-    names: Names,
+/// A constant acceleration on one state.
+struct Constant {
     state: usize,
 }
 
-impl Model {
-    fn init(&self, first: &dyn Fn(&str) -> Option<f64>, p: &[f64], x0: &mut [f64]) {
-        self.inner
-            .initial_state(first, &p[..self.names.n_inner], x0)
+impl Extension for Constant {
+    #[inline(always)]
+    fn rhs<T: Real>(&self, inner: &Inner<T>, x: &[T], u: &[T], own: &[T], dx: &mut [T])
+    where
+        DynModel: Equations<T>,
+    {
+        inner.rhs(x, u, dx);
+        dx[self.state] += own[0];
+    }
+    fn affine(&self) -> bool {
+        true
     }
 }
-
-impl<T: Real> Equations<T> for Model
-where
-    DynModel: Equations<T>,
-{
-    fn rhs(&self, t: f64, x: &[T], u: &[T], p: &[T], dx: &mut [T]) {
-        let n = self.names.n_inner;
-        inner_rhs!(self.inner, t, x, u, &p[..n], dx);
-        dx[self.state] += p[n];
-    }
-    fn output(&self, x: &[T], u: &[T], p: &[T], y: &mut [T]) {
-        inner_output!(self.inner, x, u, &p[..self.names.n_inner], y);
-    }
-}
-
-wrapper_model!([] Model);
 
 /// `(state, parameter name)` of the offset for this model.
 fn target(base: &str, model: &dyn OeModel) -> Option<(usize, &'static str)> {
@@ -72,8 +69,17 @@ impl Effect for BuoyancyOffset {
     }
 
     fn applies(&self, ctx: &Context) -> std::result::Result<(), String> {
+        if ctx.vehicle.is_some() {
+            if ctx.has_param("W_minus_B") {
+                return Err("already in the model".into());
+            }
+            if !ctx.has_column("w") && !ctx.has_column("z") {
+                return Err("needs the heave velocity `w` or the depth `z`".into());
+            }
+            return Ok(());
+        }
         let (_, name) = target(ctx.base_model, &**ctx.model).ok_or(
-            "applies to diving (heave) and steering (sway through a static heel) only; dof's g already is this load",
+            "applies to vehicle files, diving (heave) and steering (sway through a static heel) only; dof's g already is this load",
         )?;
         if ctx.has_param(name) {
             return Err("already in the model".into());
@@ -88,15 +94,45 @@ impl Effect for BuoyancyOffset {
                 column: "w or v".into(),
             })?;
         let names = Names::of(&*inner, self.name(), vec![ParamSpec::free(name, 0.0)]);
-        Ok(Arc::new(Model {
-            inner,
-            names,
-            state,
-        }))
+        Ok(Wrapped::wrap(inner, names, Constant { state }))
     }
 
-    fn starts(&self, _ctx: &Context) -> Vec<Vec<f64>> {
-        vec![vec![0.0]]
+    fn vehicle_params(&self, ctx: &Context) -> Option<Vec<VehicleParamSpec>> {
+        let vf = ctx.vehicle?;
+        let mut v = vec![VehicleParamSpec {
+            path: "W_minus_B_n".into(),
+            spec: ParamSpec::free("W_minus_B", 0.0),
+        }];
+        if ctx.has_column("theta") {
+            let x_b = vf.model.vehicle().vehicle().restoring().r_b[0];
+            v.push(VehicleParamSpec {
+                path: "x_b_m".into(),
+                spec: ParamSpec::free("x_B", x_b),
+            });
+        }
+        Some(v)
+    }
+
+    fn starts(&self, ctx: &Context) -> Vec<Vec<f64>> {
+        match self.vehicle_params(ctx) {
+            Some(v) => vec![v.iter().map(|p| p.spec.value).collect()],
+            None => vec![vec![0.0]],
+        }
+    }
+
+    fn describe(&self, ctx: &Context, own: &[(String, f64, f64)]) -> String {
+        if ctx.vehicle.is_some() {
+            let mut s = format!(
+                "net weight W - B = {} N ({})",
+                fmt_num(own[0].1),
+                if own[0].1 >= 0.0 { "heavy" } else { "light" }
+            );
+            if let Some((_, x, _)) = own.get(1) {
+                s.push_str(&format!(", centre of buoyancy at x = {} m", fmt_num(*x)));
+            }
+            return s;
+        }
+        format!("constant {} = {} m/s^2", own[0].0, fmt_num(own[0].1))
     }
 
     fn signature(&self, _ctx: &Context, fit: &CandidateFit) -> Signature {

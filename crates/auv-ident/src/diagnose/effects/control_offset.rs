@@ -1,19 +1,19 @@
 //! `control_offset`: an actuator zero offset (fin misalignment, rudder zero error, thruster
 //! bias). The effective command is `delta + delta_0`, so the model feels a constant force and
-//! moment in the ratio of its input gains (`b1 delta_0`, `b2 delta_0` in steering).
+//! moment in the ratio of the actuator's gains (`b1 delta_0`, `b2 delta_0` in steering).
 //!
-//! Applies to models with an actuator input whose parameters do not already hold a constant
-//! load (`dof:<axis>` has `g`, which is the same thing). Parameter `delta_0` (rad) for a
-//! rudder or plane, `<input>_0` (input units) otherwise; starts at zero. Signature: the
-//! offset is more than three standard errors from zero.
+//! A candidate for each actuator input the data excites, in models whose parameters do not
+//! already hold a constant load (`dof:<axis>` has `g`, which is the same thing). Parameter
+//! `<input>_0` in the input's unit (`delta_r_0` rad, `n_0` rev/s); starts at zero.
+//! Signature: the offset is more than three standard errors from zero.
 
 use crate::diagnose::effect::{CandidateFit, Context, Effect, Signature};
-use crate::diagnose::input_law::{InputLaw, InputWrapped};
-use crate::diagnose::wrap::{DynModel, actuator_input};
-use crate::error::{Error, Result};
+use crate::diagnose::input_law::{InputLaw, on_actuator};
+use crate::diagnose::words::{actuator_words, command_value};
+use crate::diagnose::wrap::DynModel;
+use crate::error::Result;
 use crate::model::ParamSpec;
 use auv_core::Real;
-use std::sync::Arc;
 
 /// The `control_offset` effect.
 #[derive(Debug, Clone, Copy, Default)]
@@ -26,15 +26,14 @@ impl InputLaw for Offset {
     fn apply<T: Real>(&self, u: T, own: &[T]) -> T {
         u + own[0]
     }
+    fn affine(&self) -> bool {
+        true
+    }
 }
 
 /// The parameter name of an offset on `input`.
 pub fn offset_name(input: &str) -> String {
-    if input.starts_with("delta") {
-        "delta_0".to_string()
-    } else {
-        format!("{input}_0")
-    }
+    format!("{input}_0")
 }
 
 impl Effect for ControlOffset {
@@ -42,34 +41,38 @@ impl Effect for ControlOffset {
         "control_offset"
     }
 
+    fn per_actuator(&self) -> bool {
+        true
+    }
+
     fn applies(&self, ctx: &Context) -> std::result::Result<(), String> {
         if ctx.base_model.starts_with("dof:") {
             return Err("the dof model's constant load g already is an offset".into());
         }
-        let (_, name) = actuator_input(&**ctx.model).ok_or("the model has no actuator input")?;
-        if ctx.has_param(&offset_name(&name)) {
+        let name = ctx.actuator_name()?;
+        if ctx.has_param(&offset_name(name)) {
             return Err("already in the model".into());
         }
         Ok(())
     }
 
-    fn extend(&self, inner: DynModel, _ctx: &Context) -> Result<DynModel> {
-        let (i, name) = actuator_input(&*inner).ok_or_else(|| Error::MissingColumn {
-            model: inner.name(),
-            column: "an actuator input".into(),
-        })?;
-        let own = vec![ParamSpec::free(offset_name(&name), 0.0)];
-        Ok(Arc::new(InputWrapped::new(
-            inner,
-            self.name(),
-            i,
-            own,
-            Offset,
-        )))
+    fn extend(&self, inner: DynModel, ctx: &Context) -> Result<DynModel> {
+        let name = ctx.actuator.unwrap_or_default();
+        let own = vec![ParamSpec::free(offset_name(name), 0.0)];
+        on_actuator(inner, ctx, self.name(), own, Offset)
     }
 
     fn starts(&self, _ctx: &Context) -> Vec<Vec<f64>> {
         vec![vec![0.0]]
+    }
+
+    fn describe(&self, ctx: &Context, own: &[(String, f64, f64)]) -> String {
+        let a = ctx.actuator.unwrap_or_default();
+        format!(
+            "{} zero offset {}",
+            actuator_words(a),
+            command_value(a, own[0].1)
+        )
     }
 
     fn signature(&self, _ctx: &Context, fit: &CandidateFit) -> Signature {

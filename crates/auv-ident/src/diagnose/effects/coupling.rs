@@ -8,16 +8,21 @@
 //!   `u' += X_rr r^2` (the added-mass coupling `(m - Y_vdot) v r` and the drag of the drifting
 //!   hull, in lumped form, per unit mass: m/s^2 per (rad/s)^2).
 //!
+//! - a 6-DOF vehicle file: the linear cross-derivatives the file lacks (at zero), `Y_r` and
+//!   `N_v` when the yaw rate varies, `Z_q` and `M_w` when the pitch rate varies, freed in the
+//!   vehicle's own equations (SNAME units, N s or N s/m).
+//!
 //! Starts at zero. Signature: the coupling signal varies by more than three times its noise
 //! level and at least one coefficient is more than three standard errors from zero.
 
-use crate::diagnose::effect::{CandidateFit, Context, Effect, Signature, fmt_num};
+use crate::diagnose::effect::{
+    CandidateFit, Context, Effect, Signature, VehicleParamSpec, fmt_num,
+};
 use crate::diagnose::symptoms::robust_noise_std as data_noise_std;
-use crate::diagnose::wrap::{DynModel, Names, inner_output, inner_rhs, wrapper_model};
+use crate::diagnose::wrap::{DynModel, Extension, Inner, Names, Wrapped};
 use crate::error::{Error, Result};
 use crate::model::{Equations, ParamSpec};
 use auv_core::Real;
-use std::sync::Arc;
 
 /// The `coupling` effect.
 #[derive(Debug, Clone, Copy, Default)]
@@ -32,44 +37,63 @@ enum Law {
     Square,
 }
 
-struct Model {
-    inner: DynModel,
-    names: Names,
+struct Coupled {
     signal: usize,
     targets: Vec<usize>,
     law: Law,
 }
 
-impl Model {
-    fn init(&self, first: &dyn Fn(&str) -> Option<f64>, p: &[f64], x0: &mut [f64]) {
-        self.inner
-            .initial_state(first, &p[..self.names.n_inner], x0)
-    }
-}
-
-impl<T: Real> Equations<T> for Model
-where
-    DynModel: Equations<T>,
-{
-    fn rhs(&self, t: f64, x: &[T], u: &[T], p: &[T], dx: &mut [T]) {
-        let (n, nu) = (self.names.n_inner, self.names.nu_inner);
-        inner_rhs!(self.inner, t, x, &u[..nu], &p[..n], dx);
+impl Extension for Coupled {
+    #[inline(always)]
+    fn rhs<T: Real>(&self, inner: &Inner<T>, x: &[T], u: &[T], own: &[T], dx: &mut [T])
+    where
+        DynModel: Equations<T>,
+    {
+        inner.rhs(x, u, dx);
         let s = u[self.signal];
         let s = match self.law {
             Law::Linear => s,
             Law::Square => s * s,
         };
         for (k, &i) in self.targets.iter().enumerate() {
-            dx[i] += p[n + k] * s;
+            dx[i] += own[k] * s;
         }
-    }
-    fn output(&self, x: &[T], u: &[T], p: &[T], y: &mut [T]) {
-        let (n, nu) = (self.names.n_inner, self.names.nu_inner);
-        inner_output!(self.inner, x, &u[..nu], &p[..n], y);
     }
 }
 
-wrapper_model!([] Model);
+/// For a vehicle file: the linear cross-derivatives (`Y_r`, `N_v` in the horizontal plane,
+/// `Z_q`, `M_w` in the vertical) the file has at zero, for the planes whose rates vary in
+/// the data.
+fn vehicle_terms(ctx: &Context) -> Vec<VehicleParamSpec> {
+    let Some(vf) = ctx.vehicle else {
+        return Vec::new();
+    };
+    let varies = |c: &str| {
+        let (std, noise) = signal_stats(ctx, c);
+        ctx.has_column(c) && std > 3.0 * noise
+    };
+    let mut out = Vec::new();
+    for (rate, terms) in [("r", ["Y_r", "N_v"]), ("q", ["Z_q", "M_w"])] {
+        if !varies(rate) {
+            continue;
+        }
+        for t in terms {
+            let path = format!("damping.linear.{t}");
+            let Ok(p) =
+                auv_core::vehicle::param::VehicleParam::parse(&path, vf.model.vehicle().vehicle())
+            else {
+                continue;
+            };
+            if vf.model.vehicle().nominal(p) == Some(0.0) && !vf.model.paths().contains(&path) {
+                out.push(VehicleParamSpec {
+                    path,
+                    spec: ParamSpec::free(t, 0.0),
+                });
+            }
+        }
+    }
+    out
+}
 
 /// `(signal column, [(target state, parameter name)], law)`.
 type Plan = (&'static str, Vec<(&'static str, &'static str)>, Law);
@@ -113,6 +137,14 @@ impl Effect for Coupling {
     }
 
     fn applies(&self, ctx: &Context) -> std::result::Result<(), String> {
+        if ctx.vehicle.is_some() {
+            if vehicle_terms(ctx).is_empty() {
+                return Err(
+                    "the vehicle file has every cross-derivative of the varying planes".into(),
+                );
+            }
+            return Ok(());
+        }
         let (signal, targets, _) =
             plan(ctx.base_model).ok_or("no coupling candidate for this model")?;
         if !ctx.has_column(signal) {
@@ -142,22 +174,43 @@ impl Effect for Coupling {
             .map(|(s, _)| names.state(s))
             .collect::<Option<Vec<_>>>()
             .ok_or_else(missing)?;
-        let signal = names.add_input(signal);
-        Ok(Arc::new(Model {
-            inner,
-            names,
+        let signal = names.add_input(signal)?;
+        let ext = Coupled {
             signal,
             targets: idx,
             law,
-        }))
+        };
+        Ok(Wrapped::wrap(inner, names, ext))
+    }
+
+    fn vehicle_params(&self, ctx: &Context) -> Option<Vec<VehicleParamSpec>> {
+        ctx.vehicle.map(|_| vehicle_terms(ctx))
     }
 
     fn starts(&self, ctx: &Context) -> Vec<Vec<f64>> {
+        if ctx.vehicle.is_some() {
+            return vec![vec![0.0; vehicle_terms(ctx).len()]];
+        }
         let n = plan(ctx.base_model).map_or(0, |p| p.1.len());
         vec![vec![0.0; n]]
     }
 
     fn signature(&self, ctx: &Context, fit: &CandidateFit) -> Signature {
+        if ctx.vehicle.is_some() {
+            let significant = fit.own.iter().any(|(_, v, s)| v.abs() > 3.0 * s);
+            let list: Vec<String> = fit
+                .own
+                .iter()
+                .map(|(n, v, s)| format!("{n} = {} ({:.1} se)", fmt_num(*v), v.abs() / s))
+                .collect();
+            return Signature::new(
+                significant,
+                format!(
+                    "cross-derivatives the vehicle file lacks: {}",
+                    list.join(", ")
+                ),
+            );
+        }
         let Some((signal, _, _)) = plan(ctx.base_model) else {
             return Signature::new(false, "no coupling for this model");
         };

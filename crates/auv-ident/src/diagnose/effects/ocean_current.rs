@@ -9,6 +9,13 @@
 //! v_over_ground = v_r + V_c sin(beta_c - psi)
 //! ```
 //!
+//! For a 6-DOF vehicle file the current acts through the vehicle's own current model
+//! instead: its speed and direction (`current.speed_mps`, `current.direction_rad`) are freed
+//! in the vehicle's equations, where every hydrodynamic force sees the relative velocity
+//! `nu_r = nu - R^T v_c` (projected with the full attitude), the kinematics add `v_c` and the
+//! propeller's advance speed is the one the vehicle file defines (through the water, or over
+//! ground as in Fossen's code).
+//!
 //! Applies to models with `u` or `v` among their outputs when the data has the heading `psi`
 //! (read as a measured input: the model's own integrated heading would drift) spanning at
 //! least 90 degrees
@@ -18,62 +25,50 @@
 //! standard errors (with the residual's autocorrelation taken into account) and the fitted
 //! `V_c` is more than three standard errors from zero.
 
-use crate::diagnose::effect::{CandidateFit, Context, Effect, Signature, fmt_num};
+use crate::diagnose::effect::{
+    CandidateFit, Context, Effect, Signature, VehicleParamSpec, fmt_num,
+};
 use crate::diagnose::symptoms::effective_samples;
-use crate::diagnose::wrap::{DynModel, Names, inner_output, inner_rhs, wrapper_model};
+use crate::diagnose::wrap::{DynModel, Extension, Inner, Names, Wrapped};
 use crate::error::{Error, Result};
 use crate::model::{Equations, OeModel, ParamSpec};
 use auv_core::Real;
-use std::sync::Arc;
 
 /// The `ocean_current` effect.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct OceanCurrent;
 
-struct Model {
-    inner: DynModel,
-    names: Names,
+struct OverGround {
     /// Input index of the measured heading.
     heading: usize,
     /// `(output index, state index, true for v (sin), false for u (cos))`.
     channels: Vec<(usize, usize, bool)>,
+    states: Vec<String>,
 }
 
-impl Model {
-    fn init(&self, first: &dyn Fn(&str) -> Option<f64>, p: &[f64], x0: &mut [f64]) {
-        let n = self.names.n_inner;
-        self.inner.initial_state(first, &p[..n], x0);
+impl Extension for OverGround {
+    #[inline(always)]
+    fn output<T: Real>(&self, inner: &Inner<T>, x: &[T], u: &[T], own: &[T], y: &mut [T])
+    where
+        DynModel: Equations<T>,
+    {
+        inner.output(x, u, y);
+        let d = own[1] - u[self.heading];
+        for &(c, _, is_v) in &self.channels {
+            y[c] += own[0] * if is_v { d.sin() } else { d.cos() };
+        }
+    }
+    fn init(&self, first: &dyn Fn(&str) -> Option<f64>, own: &[f64], x0: &mut [f64]) {
         let psi = first("psi").unwrap_or(0.0);
         for &(_, i, is_v) in &self.channels {
-            let d = p[n + 1] - psi;
-            let c = p[n] * if is_v { d.sin() } else { d.cos() };
-            if let Some(v) = first(&self.names.states[i]) {
+            let d = own[1] - psi;
+            let c = own[0] * if is_v { d.sin() } else { d.cos() };
+            if let Some(v) = first(&self.states[i]) {
                 x0[i] = v - c;
             }
         }
     }
 }
-
-impl<T: Real> Equations<T> for Model
-where
-    DynModel: Equations<T>,
-{
-    fn rhs(&self, t: f64, x: &[T], u: &[T], p: &[T], dx: &mut [T]) {
-        let (n, nu) = (self.names.n_inner, self.names.nu_inner);
-        inner_rhs!(self.inner, t, x, &u[..nu], &p[..n], dx);
-    }
-    fn output(&self, x: &[T], u: &[T], p: &[T], y: &mut [T]) {
-        let (n, nu) = (self.names.n_inner, self.names.nu_inner);
-        inner_output!(self.inner, x, &u[..nu], &p[..n], y);
-        let psi = u[self.heading];
-        let d = p[n + 1] - psi;
-        for &(c, _, is_v) in &self.channels {
-            y[c] += p[n] * if is_v { d.sin() } else { d.cos() };
-        }
-    }
-}
-
-wrapper_model!([] Model);
 
 /// The velocity outputs that are also states: `(output, state, is_v)`.
 fn velocity_channels(model: &dyn OeModel) -> Vec<(usize, usize, bool)> {
@@ -184,7 +179,11 @@ impl Effect for OceanCurrent {
         if !ctx.has_column("psi") {
             return Err("needs the heading `psi` in the data".into());
         }
-        if ctx.has_param("V_c") {
+        if ctx.has_param("V_c")
+            || ctx
+                .vehicle
+                .is_some_and(|v| v.model.paths().iter().any(|p| p.starts_with("current.")))
+        {
             return Err("already in the model".into());
         }
         let span = heading_span(ctx);
@@ -210,13 +209,40 @@ impl Effect for OceanCurrent {
             ParamSpec::free("beta_c", 0.0),
         ];
         let mut names = Names::of(&*inner, self.name(), own);
-        let heading = names.add_input("psi");
-        Ok(Arc::new(Model {
+        let heading = names.add_input("psi")?;
+        let states = names.states.clone();
+        Ok(Wrapped::wrap(
             inner,
             names,
-            heading,
-            channels,
-        }))
+            OverGround {
+                heading,
+                channels,
+                states,
+            },
+        ))
+    }
+
+    fn vehicle_params(&self, ctx: &Context) -> Option<Vec<VehicleParamSpec>> {
+        ctx.vehicle?;
+        let start = self.starts(ctx).pop().unwrap_or_else(|| vec![0.05, 0.0]);
+        Some(vec![
+            VehicleParamSpec {
+                path: "current.speed_mps".into(),
+                spec: ParamSpec::bounded("V_c", start[0], 0.0, f64::INFINITY),
+            },
+            VehicleParamSpec {
+                path: "current.direction_rad".into(),
+                spec: ParamSpec::free("beta_c", start[1]),
+            },
+        ])
+    }
+
+    fn describe(&self, _ctx: &Context, own: &[(String, f64, f64)]) -> String {
+        format!(
+            "ocean current {} m/s towards {:.0} deg",
+            fmt_num(own[0].1),
+            own[1].1.to_degrees().rem_euclid(360.0)
+        )
     }
 
     fn starts(&self, ctx: &Context) -> Vec<Vec<f64>> {

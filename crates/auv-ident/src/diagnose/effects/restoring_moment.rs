@@ -4,6 +4,10 @@
 //! `theta`) in the data, the measured angle is read as an input and the moment enters with
 //! the applied one: `tau_eff = tau - W_BG sin(angle)` (`W_BG` in N m).
 //!
+//! For a 6-DOF vehicle file the restoring moment is the vehicle's own, `W BG` through
+//! `g(eta)`: the metacentric height `BG = z_g - z_b` (m) is freed from the file's value (the
+//! centre of gravity moves in the restoring terms only) when the data has `phi` or `theta`.
+//!
 //! Not a candidate for `steering`: it has no roll or pitch state, and the heel's effect on
 //! sway and yaw is what `coupling` tests. Not for `diving` either: its `c13`, `c23` already
 //! are the restoring terms (seed 001 eq. 23).
@@ -14,53 +18,33 @@
 //! minimum output error does not leave by itself). Signature: `W_BG` is positive (restoring)
 //! and more than three standard errors from zero.
 
-use crate::diagnose::effect::{CandidateFit, Context, Effect, Signature};
-use crate::diagnose::wrap::{
-    DynModel, Names, actuator_input, inner_output, inner_rhs, with_inputs, wrapper_model,
+use crate::diagnose::effect::{
+    CandidateFit, Context, Effect, Signature, VehicleParamSpec, fmt_num,
 };
+use crate::diagnose::wrap::{DynModel, Extension, Inner, Names, Wrapped};
 use crate::error::{Error, Result};
 use crate::model::{Equations, ParamSpec};
 use auv_core::Real;
-use std::sync::Arc;
 
 /// The `restoring_moment` effect.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct RestoringMoment;
 
-struct Model {
-    inner: DynModel,
-    names: Names,
+struct Restoring {
     tau: usize,
     angle: usize,
 }
 
-impl Model {
-    fn init(&self, first: &dyn Fn(&str) -> Option<f64>, p: &[f64], x0: &mut [f64]) {
-        self.inner
-            .initial_state(first, &p[..self.names.n_inner], x0)
+impl Extension for Restoring {
+    #[inline(always)]
+    fn rhs<T: Real>(&self, inner: &Inner<T>, x: &[T], u: &[T], own: &[T], dx: &mut [T])
+    where
+        DynModel: Equations<T>,
+    {
+        let m = own[0] * u[self.angle].sin();
+        inner.rhs_with(x, u, |b| b[self.tau] -= m, dx);
     }
 }
-
-impl<T: Real> Equations<T> for Model
-where
-    DynModel: Equations<T>,
-{
-    fn rhs(&self, t: f64, x: &[T], u: &[T], p: &[T], dx: &mut [T]) {
-        let (n, nu) = (self.names.n_inner, self.names.nu_inner);
-        let m = p[n] * u[self.angle].sin();
-        with_inputs(
-            &u[..nu],
-            |b| b[self.tau] -= m,
-            |ue| inner_rhs!(self.inner, t, x, ue, &p[..n], dx),
-        );
-    }
-    fn output(&self, x: &[T], u: &[T], p: &[T], y: &mut [T]) {
-        let (n, nu) = (self.names.n_inner, self.names.nu_inner);
-        inner_output!(self.inner, x, &u[..nu], &p[..n], y);
-    }
-}
-
-wrapper_model!([] Model);
 
 fn angle_for(base: &str) -> Option<&'static str> {
     match base {
@@ -76,6 +60,15 @@ impl Effect for RestoringMoment {
     }
 
     fn applies(&self, ctx: &Context) -> std::result::Result<(), String> {
+        if ctx.vehicle.is_some() {
+            if ctx.has_param("BG") {
+                return Err("already in the model".into());
+            }
+            if !ctx.has_column("phi") && !ctx.has_column("theta") {
+                return Err("needs the roll `phi` or pitch `theta` in the data".into());
+            }
+            return Ok(());
+        }
         let angle = angle_for(ctx.base_model).ok_or(
             "applies to dof:roll and dof:pitch (steering has no roll or pitch state; diving's c13, c23 already are the restoring terms)",
         )?;
@@ -94,19 +87,41 @@ impl Effect for RestoringMoment {
             column: "phi or theta".into(),
         };
         let angle = angle_for(ctx.base_model).ok_or_else(missing)?;
-        let (tau, _) = actuator_input(&*inner).ok_or_else(missing)?;
+        let tau = inner
+            .inputs()
+            .iter()
+            .position(|n| n == "tau")
+            .ok_or_else(missing)?;
         let mut names = Names::of(&*inner, self.name(), vec![ParamSpec::free("W_BG", 0.0)]);
-        let angle = names.add_input(angle);
-        Ok(Arc::new(Model {
-            inner,
-            names,
-            tau,
-            angle,
-        }))
+        let angle = names.add_input(angle)?;
+        Ok(Wrapped::wrap(inner, names, Restoring { tau, angle }))
     }
 
-    fn starts(&self, _ctx: &Context) -> Vec<Vec<f64>> {
-        vec![vec![0.0]]
+    fn vehicle_params(&self, ctx: &Context) -> Option<Vec<VehicleParamSpec>> {
+        let vf = ctx.vehicle?;
+        let r = vf.model.vehicle().vehicle().restoring();
+        Some(vec![VehicleParamSpec {
+            path: "BG_m".into(),
+            spec: ParamSpec::free("BG", r.r_g[2] - r.r_b[2]),
+        }])
+    }
+
+    fn starts(&self, ctx: &Context) -> Vec<Vec<f64>> {
+        match self.vehicle_params(ctx) {
+            Some(v) => vec![vec![v[0].spec.value]],
+            None => vec![vec![0.0]],
+        }
+    }
+
+    fn describe(&self, ctx: &Context, own: &[(String, f64, f64)]) -> String {
+        match self.vehicle_params(ctx) {
+            Some(v) => format!(
+                "metacentric height BG = {} m (the vehicle file has {} m)",
+                fmt_num(own[0].1),
+                fmt_num(v[0].spec.value)
+            ),
+            None => format!("restoring moment W BG = {} N m", fmt_num(own[0].1)),
+        }
     }
 
     fn full_start(&self, ctx: &Context) -> Option<Vec<f64>> {
@@ -141,7 +156,19 @@ impl Effect for RestoringMoment {
         (fit.theta[0] > 0.0).then_some(fit.theta)
     }
 
-    fn signature(&self, _ctx: &Context, fit: &CandidateFit) -> Signature {
+    fn signature(&self, ctx: &Context, fit: &CandidateFit) -> Signature {
+        if let Some(spec) = self.vehicle_params(ctx) {
+            let (bg, se) = fit.own("BG");
+            let d = bg - spec[0].spec.value;
+            let mut sig = Signature::nonzero(
+                "BG - BG_file",
+                d,
+                se,
+                "the roll and pitch restore with another metacentric height than the file's",
+            );
+            sig.passed &= bg > 0.0;
+            return sig;
+        }
         let (v, s) = fit.own("W_BG");
         let mut sig = Signature::nonzero("W_BG", v, s, "a moment restoring the angle");
         sig.passed &= v > 0.0;

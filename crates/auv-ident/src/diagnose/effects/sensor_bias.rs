@@ -19,52 +19,40 @@
 
 use crate::diagnose::effect::{CandidateFit, Context, Effect, Signature, fmt_num};
 use crate::diagnose::symptoms::robust_noise_std as data_noise_std;
-use crate::diagnose::wrap::{
-    DynModel, Names, angle_of_rate, inner_output, inner_rhs, wrapper_model,
-};
+use crate::diagnose::wrap::{DynModel, Extension, Inner, Names, Wrapped, angle_of_rate};
 use crate::error::{Error, Result};
 use crate::model::{Equations, OeModel, ParamSpec};
 use auv_core::Real;
-use std::sync::Arc;
 
 /// The `sensor_bias` effect.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct SensorBias;
 
-struct Model {
-    inner: DynModel,
-    names: Names,
+struct Bias {
     /// The biased output and its state.
     output: usize,
     state: usize,
     rate: String,
 }
 
-impl Model {
-    fn init(&self, first: &dyn Fn(&str) -> Option<f64>, p: &[f64], x0: &mut [f64]) {
-        let n = self.names.n_inner;
-        self.inner.initial_state(first, &p[..n], x0);
+impl Extension for Bias {
+    #[inline(always)]
+    fn output<T: Real>(&self, inner: &Inner<T>, x: &[T], u: &[T], own: &[T], y: &mut [T])
+    where
+        DynModel: Equations<T>,
+    {
+        inner.output(x, u, y);
+        y[self.output] += own[0];
+    }
+    fn init(&self, first: &dyn Fn(&str) -> Option<f64>, own: &[f64], x0: &mut [f64]) {
         if let Some(r) = first(&self.rate) {
-            x0[self.state] = r - p[n];
+            x0[self.state] = r - own[0];
         }
     }
-}
-
-impl<T: Real> Equations<T> for Model
-where
-    DynModel: Equations<T>,
-{
-    fn rhs(&self, t: f64, x: &[T], u: &[T], p: &[T], dx: &mut [T]) {
-        inner_rhs!(self.inner, t, x, u, &p[..self.names.n_inner], dx);
-    }
-    fn output(&self, x: &[T], u: &[T], p: &[T], y: &mut [T]) {
-        let n = self.names.n_inner;
-        inner_output!(self.inner, x, u, &p[..n], y);
-        y[self.output] += p[n];
+    fn affine(&self) -> bool {
+        true
     }
 }
-
-wrapper_model!([] Model);
 
 /// The rate of the model that is a state and an output and has an angle (the angle need
 /// only be in the data, for the kinematic check).
@@ -144,15 +132,21 @@ impl Effect for SensorBias {
             self.name(),
             vec![ParamSpec::free(format!("b_{rate}"), 0.0)],
         );
-        let output = names.output(&rate).expect("checked");
-        let state = names.state(&rate).expect("checked");
-        Ok(Arc::new(Model {
+        let missing = || Error::MissingColumn {
+            model: names.name.clone(),
+            column: rate.clone(),
+        };
+        let output = names.output(&rate).ok_or_else(missing)?;
+        let state = names.state(&rate).ok_or_else(missing)?;
+        Ok(Wrapped::wrap(
             inner,
             names,
-            output,
-            state,
-            rate,
-        }))
+            Bias {
+                output,
+                state,
+                rate,
+            },
+        ))
     }
 
     fn starts(&self, ctx: &Context) -> Vec<Vec<f64>> {
@@ -161,6 +155,20 @@ impl Effect for SensorBias {
             .map(|x| x.0)
             .unwrap_or(0.0);
         vec![vec![b]]
+    }
+
+    fn describe(&self, ctx: &Context, own: &[(String, f64, f64)]) -> String {
+        let rate = rate_pair(&**ctx.model).map(|r| r.0).unwrap_or_default();
+        let what = match rate.as_str() {
+            "r" => "yaw-rate",
+            "q" => "pitch-rate",
+            _ => "roll-rate",
+        };
+        format!(
+            "{what} gyro bias {} rad/s ({:+.3} deg/s)",
+            fmt_num(own[0].1),
+            own[0].1.to_degrees()
+        )
     }
 
     fn signature(&self, ctx: &Context, fit: &CandidateFit) -> Signature {

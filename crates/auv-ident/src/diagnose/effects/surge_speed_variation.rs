@@ -25,13 +25,10 @@
 
 use crate::diagnose::effect::{CandidateFit, Context, Effect, Signature, fmt_num};
 use crate::diagnose::symptoms::robust_noise_std as data_noise_std;
-use crate::diagnose::wrap::{
-    DynModel, Names, VELOCITIES, inner_output, inner_rhs, is_actuator, with_inputs, wrapper_model,
-};
+use crate::diagnose::wrap::{DynModel, Extension, Inner, Names, VELOCITIES, Wrapped, is_actuator};
 use crate::error::{Error, Result};
 use crate::model::{Equations, ParamSpec};
 use auv_core::Real;
-use std::sync::Arc;
 
 /// The `surge_speed_variation` effect.
 #[derive(Debug, Clone, Copy, Default)]
@@ -39,9 +36,7 @@ pub struct SurgeSpeedVariation;
 
 const MAX_STATES: usize = 16;
 
-struct Model {
-    inner: DynModel,
-    names: Names,
+struct SpeedScaled {
     u0: f64,
     u_input: usize,
     dynamic: Vec<bool>,
@@ -50,34 +45,29 @@ struct Model {
     depth: Option<(usize, usize)>,
 }
 
-impl Model {
-    fn init(&self, first: &dyn Fn(&str) -> Option<f64>, p: &[f64], x0: &mut [f64]) {
-        self.inner
-            .initial_state(first, &p[..self.names.n_inner], x0)
-    }
-}
-
-impl<T: Real> Equations<T> for Model
-where
-    DynModel: Equations<T>,
-{
-    fn rhs(&self, t: f64, x: &[T], u: &[T], p: &[T], dx: &mut [T]) {
-        let (n, nu, nx) = (self.names.n_inner, self.names.nu_inner, x.len());
+impl Extension for SpeedScaled {
+    #[inline(always)]
+    fn rhs<T: Real>(&self, inner: &Inner<T>, x: &[T], u: &[T], own: &[T], dx: &mut [T])
+    where
+        DynModel: Equations<T>,
+    {
+        let nx = x.len();
         let mut f0 = [T::zero(); MAX_STATES];
-        with_inputs(
-            &u[..nu],
+        inner.rhs_with(
+            x,
+            u,
             |b| {
                 for &i in &self.actuators {
                     b[i] = T::zero();
                 }
             },
-            |uo| inner_rhs!(self.inner, t, x, uo, &p[..n], &mut f0[..nx]),
+            &mut f0[..nx],
         );
-        inner_rhs!(self.inner, t, x, &u[..nu], &p[..n], dx);
+        inner.rhs(x, u, dx);
         let speed = u[self.u_input];
         let ratio = (speed / self.u0).re().max(0.05);
         let ln = T::from_f64(ratio.ln());
-        let (sa, sb) = ((p[n] * ln).exp(), (p[n + 1] * ln).exp());
+        let (sa, sb) = ((own[0] * ln).exp(), (own[1] * ln).exp());
         for i in 0..nx {
             if self.dynamic[i] {
                 dx[i] = f0[i] * sa + (dx[i] - f0[i]) * sb;
@@ -87,13 +77,7 @@ where
             dx[z] -= (speed - self.u0) * x[th];
         }
     }
-    fn output(&self, x: &[T], u: &[T], p: &[T], y: &mut [T]) {
-        let (n, nu) = (self.names.n_inner, self.names.nu_inner);
-        inner_output!(self.inner, x, &u[..nu], &p[..n], y);
-    }
 }
-
-wrapper_model!([] Model);
 
 fn speed_stats(ctx: &Context) -> (f64, f64, f64) {
     let u = ctx.pooled("u");
@@ -154,7 +138,13 @@ impl Effect for SurgeSpeedVariation {
             })?;
         let own = vec![ParamSpec::free("n_a", 1.0), ParamSpec::free("n_b", 2.0)];
         let mut names = Names::of(&*inner, self.name(), own);
-        assert!(names.nx_inner <= MAX_STATES, "too many states");
+        if names.nx_inner > MAX_STATES {
+            return Err(Error::DimensionMismatch {
+                what: "states of a lumped model scaled with speed",
+                expected: MAX_STATES,
+                got: names.nx_inner,
+            });
+        }
         let actuators = (0..names.nu_inner)
             .filter(|&i| is_actuator(&names.inputs[i]))
             .collect();
@@ -164,16 +154,15 @@ impl Effect for SurgeSpeedVariation {
             .map(|s| VELOCITIES.contains(&s.as_str()))
             .collect();
         let depth = names.state("z").zip(names.state("theta"));
-        let u_input = names.add_input("u");
-        Ok(Arc::new(Model {
-            inner,
-            names,
+        let u_input = names.add_input("u")?;
+        let ext = SpeedScaled {
             u0,
             u_input,
             dynamic,
             actuators,
             depth,
-        }))
+        };
+        Ok(Wrapped::wrap(inner, names, ext))
     }
 
     fn starts(&self, _ctx: &Context) -> Vec<Vec<f64>> {

@@ -1,0 +1,168 @@
+"""The 6-DOF diagnosis on data that auv-core did not make (issue 14): each effect hidden in
+REMUS 100 records of the independent numpy truth (``remus_truth.py``, from Fossen's published
+equations), diagnosed against the shipped vehicle file with its yaw damping free, as a user
+would: ``auv.diagnose(train, "remus100", validate=..., params=["damping.linear.N_r"])``.
+
+Records: 240 s of training and 120 s of validation at 2 Hz with 30 % jitter, DVL/AHRS-class
+noise, rudder steps of 4-12 deg held 15-30 s, stern-plane steps of 0.5-3 deg, propeller
+1100-1500 rpm (the issue's manoeuvres). Each case asserts that the hidden effect is named first,
+on its actuator, with its parameters within the stated tolerance, and that nothing false is
+named after it.
+
+Tolerances: a current's speed within 5 % and direction within 3 deg (the issue's target); the
+other effects' parameters within 10-20 % (their standard errors in these records are 1-5 %; the
+tolerance is wider where the parameter trades with another, said per case).
+"""
+
+import math
+
+import pytest
+
+import auv
+import remus_truth as rt
+
+DEG = math.pi / 180.0
+
+
+def records(hidden, seed=3, **kw):
+    train = rt.record(seed, 240.0, hidden=hidden, **kw)
+    valid = rt.record(seed + 100, 120.0, hidden=hidden, **kw)
+    return train, valid
+
+
+def diagnose(hidden, seed=3, **kw):
+    train, valid = records(hidden, seed, **kw)
+    return auv.diagnose(
+        train, "remus100", validate=valid, params=["damping.linear.N_r"], threads=0
+    )
+
+
+def angle_close(a, b, tol):
+    return abs((a - b + math.pi) % (2 * math.pi) - math.pi) <= tol
+
+
+# (case id, hidden effects, expected (effect, actuator, {param: (truth, relative tolerance)}),
+#  record options)
+CASES = [
+    (
+        "current",
+        rt.Hidden(current_mps=0.3, current_towards_rad=120 * DEG),
+        ("ocean_current", None, {"V_c": (0.3, 0.05)}),
+        {},
+    ),
+    (
+        "gyro_bias",
+        rt.Hidden(gyro_bias_radps=0.5 * DEG),
+        ("sensor_bias", None, {"b_r": (0.5 * DEG, 0.1)}),
+        {},
+    ),
+    (
+        "rudder_offset",
+        rt.Hidden(offset={"delta_r": 1.5 * DEG}),
+        ("control_offset", "delta_r", {"delta_r_0": (1.5 * DEG, 0.1)}),
+        {},
+    ),
+    (
+        "stern_offset",
+        rt.Hidden(offset={"delta_s": 0.5 * DEG}),
+        ("control_offset", "delta_s", {"delta_s_0": (0.5 * DEG, 0.15)}),
+        {},
+    ),
+    (
+        "rudder_dead_time",
+        rt.Hidden(dead_time_s={"delta_r": 1.0}),
+        ("actuator_delay", "delta_r", {"tau_d_delta_r": (1.0, 0.1)}),
+        {},
+    ),
+    (
+        "stern_dead_time",
+        rt.Hidden(dead_time_s={"delta_s": 1.0}),
+        ("actuator_delay", "delta_s", {"tau_d_delta_s": (1.0, 0.15)}),
+        {},
+    ),
+    (
+        "rudder_stop",
+        rt.Hidden(limit={"delta_r": 7 * DEG}),
+        ("actuator_saturation", "delta_r", {"delta_r_max": (7 * DEG, 0.05)}),
+        {},
+    ),
+    (
+        "stern_stop",
+        rt.Hidden(limit={"delta_s": 2 * DEG}),
+        ("actuator_saturation", "delta_s", {"delta_s_max": (2 * DEG, 0.1)}),
+        {},
+    ),
+    (
+        "rudder_lag",
+        rt.Hidden(lag_s={"delta_r": 0.8}),
+        ("actuator_lag", "delta_r", {"T_delta_r": (0.8, 0.2)}),
+        {},
+    ),
+    (
+        "propeller_lag",
+        rt.Hidden(lag_s={"n": 4.0}),
+        ("actuator_lag", "n", {"T_n": (4.0, 0.2)}),
+        {},
+    ),
+    (
+        "net_weight",
+        rt.Hidden(w_minus_b_n=4.0),
+        ("buoyancy_offset", None, {"W_minus_B": (4.0, 0.1)}),
+        {},
+    ),
+    (
+        "bg",
+        rt.Hidden(r_g_z_m=0.03),
+        ("restoring_moment", None, {"BG": (0.03, 0.1)}),
+        {},
+    ),
+    (
+        "rudder_asymmetry",
+        # Negative rudder at 0.8 of the positive gain: k = (1 - 0.8) / (1 + 0.8).
+        rt.Hidden(asymmetry={"delta_r": 0.8}),
+        ("thrust_asymmetry", "delta_r", {"k_asym_delta_r": (0.2 / 1.8, 0.2)}),
+        {},
+    ),
+]
+
+
+@pytest.mark.parametrize("case", CASES, ids=[c[0] for c in CASES])
+def test_each_hidden_effect_is_named_on_its_actuator(case):
+    _, hidden, (effect, actuator, params), kw = case
+    d = diagnose(hidden, **kw)
+    text = d.to_json(indent=1)
+    assert d.effects[:1] == [effect], text
+    f = d.findings[0]
+    assert f.get("actuator") == actuator, f
+    for name, (truth, rel) in params.items():
+        v = f["params"][name]
+        assert abs(v - truth) <= rel * abs(truth), f"{name} = {v}, truth {truth}\n{text}"
+    # Nothing false after it.
+    assert d.effects == [effect], text
+    assert d.extended["plausibility"]["passed"], d.extended["plausibility"]
+
+
+def test_current_direction_within_3_degrees():
+    d = diagnose(rt.Hidden(current_mps=0.3, current_towards_rad=120 * DEG))
+    f = d.findings[0]
+    assert angle_close(f["params"]["beta_c"], 120 * DEG, 3 * DEG), f
+
+
+def test_no_effect_no_finding():
+    d = diagnose(rt.Hidden())
+    assert d.findings == [], d.to_json(indent=1)
+    # The yaw damping comes back from the data: the file's -7.454 N m s within 2 %.
+    assert abs(d.extended["params"]["damping.linear.N_r"] + 7.454) < 0.02 * 7.454
+
+
+def test_two_effects_in_one_record_are_found_in_turn():
+    hidden = rt.Hidden(
+        current_mps=0.25, current_towards_rad=30 * DEG, offset={"delta_r": 1.0 * DEG}
+    )
+    d = diagnose(hidden)
+    assert sorted(d.effects) == ["control_offset", "ocean_current"], d.to_json(indent=1)
+    by = {f["effect"]: f for f in d.findings}
+    assert abs(by["ocean_current"]["params"]["V_c"] - 0.25) <= 0.05 * 0.25
+    assert angle_close(by["ocean_current"]["params"]["beta_c"], 30 * DEG, 3 * DEG)
+    assert by["control_offset"]["actuator"] == "delta_r"
+    assert abs(by["control_offset"]["params"]["delta_r_0"] - 1.0 * DEG) <= 0.15 * DEG
