@@ -323,6 +323,8 @@ fn declared_affinity_holds_for_every_named_model() {
         "diving",
         "speed",
         "dof:surge",
+        // The data has a heading: the yaw DOF with its heading as a state (`DofPose`).
+        "dof:yaw",
         "lateral",
         "longitudinal",
     ];

@@ -16,6 +16,10 @@
 //!   stern plane `h = +y`: `l = -z`). Force `0.5 rho U_f^2 A (CL_delta delta l - CD_delta2
 //!   delta^2 e_x)` with `U_f^2 = |v_r|^2 - (h . v_r)^2` (flow speed in the fin's plane at the
 //!   body origin); moment `r x F`.
+//! - Wrench axis (a wrench-commanded vehicle, [`WrenchAxis`]): the controller's body force or
+//!   moment along one axis (`X Y Z K M N`, N or N m) acts on the vehicle as commanded,
+//!   saturated at its limit, directly or through a first-order lag (its state is then the
+//!   acting force or moment).
 
 use crate::kinematics::cross;
 use crate::real::Real;
@@ -114,6 +118,30 @@ impl Fin {
     }
 }
 
+/// The body wrench axis names, in the order of the generalized force `[X Y Z K M N]`.
+pub const WRENCH_AXES: [&str; 6] = ["X", "Y", "Z", "K", "M", "N"];
+
+/// One axis of the commanded body wrench of a wrench-commanded vehicle (an ROV or a
+/// RoboSub-class vehicle whose controller logs the wrench it asks for, not its thruster
+/// commands): generalized force `e_axis clamp(a, -limit, limit)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WrenchAxis {
+    /// The axis, an index into `[X Y Z K M N]` (0..6).
+    pub axis: usize,
+    /// Time constant of the first-order lag from command to acting force, s; `None`: the
+    /// command acts at once (the actuator state is then unused and stays at rest).
+    pub time_constant_s: Option<f64>,
+    /// Saturation of the command and the acting force, N or N m (`INFINITY`: none).
+    pub limit: f64,
+}
+
+impl WrenchAxis {
+    /// The axis name (`X` ... `N`).
+    pub fn name(&self) -> &'static str {
+        WRENCH_AXES[self.axis]
+    }
+}
+
 /// One actuator of a vehicle.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Actuator {
@@ -121,33 +149,65 @@ pub enum Actuator {
     Thruster(Thruster),
     /// A control surface; its state is the deflection, rad.
     Fin(Fin),
+    /// One axis of a commanded body wrench; its state is the acting force or moment (N or
+    /// N m) when it lags, else unused.
+    Wrench(WrenchAxis),
 }
 
 impl Actuator {
-    /// The saturation limit of the state (rev/s or rad).
+    /// The saturation limit of the state (rev/s, rad, or N / N m).
     pub fn limit(&self) -> f64 {
         match self {
             Actuator::Thruster(t) => t.n_max_rps,
             Actuator::Fin(f) => f.delta_max_rad,
+            Actuator::Wrench(w) => w.limit,
         }
     }
 
-    /// The allocation column: generalized force per unit thrust (N) or lift (N).
+    /// True when the command acts at once, without a state (a wrench axis without lag).
+    pub fn is_direct(&self) -> bool {
+        matches!(self, Actuator::Wrench(w) if w.time_constant_s.is_none())
+    }
+
+    /// The actuator's acting value for state `a` and command `c` (the `<input>_actual`
+    /// output column): the command saturated at the limit for a [direct](Actuator::is_direct)
+    /// actuator, else the state.
+    pub fn acting(&self, a: f64, c: f64) -> f64 {
+        if self.is_direct() {
+            let lim = self.limit();
+            c.clamp(-lim, lim)
+        } else {
+            a
+        }
+    }
+
+    /// The allocation column: generalized force per unit thrust (N) or lift (N), or the unit
+    /// vector of a wrench axis.
     pub fn allocation_column(&self) -> [f64; 6] {
         let (r, d) = match self {
             Actuator::Thruster(t) => (t.position_m, t.direction),
             Actuator::Fin(f) => (f.position_m, f.lift_direction),
+            Actuator::Wrench(w) => {
+                let mut e = [0.0; 6];
+                e[w.axis] = 1.0;
+                return e;
+            }
         };
         let m = cross(&r, &d);
         [d[0], d[1], d[2], m[0], m[1], m[2]]
     }
 
-    /// `a'` for state `a` and command `c` (rev/s or rad).
+    /// `a'` for state `a` and command `c` (rev/s, rad, or N / N m; zero for a direct
+    /// actuator, whose state is unused).
     #[inline(always)]
     pub fn state_rate<T: Real>(&self, a: T, c: T) -> T {
         let (lim, tc, rl) = match self {
             Actuator::Thruster(t) => (t.n_max_rps, t.time_constant_s, t.rate_limit),
             Actuator::Fin(f) => (f.delta_max_rad, f.time_constant_s, f.rate_limit),
+            Actuator::Wrench(w) => match w.time_constant_s {
+                Some(tc) => (w.limit, tc, f64::INFINITY),
+                None => return T::zero(),
+            },
         };
         let rate = (c.clamp_re(-lim, lim) - a) / tc;
         if rl.is_finite() {
@@ -158,7 +218,8 @@ impl Actuator {
     }
 
     /// The generalized force of the actuator in state `a`, with relative velocity `nu_r` and
-    /// velocity over ground `nu` (body axes), water density `rho`.
+    /// velocity over ground `nu` (body axes), water density `rho`. For a
+    /// [direct](Actuator::is_direct) actuator `a` is the command ([`Actuator::acting`]).
     pub fn force<T: Real>(&self, a: T, nu_r: &[T; 6], nu: &[T; 6], rho: f64) -> [T; 6] {
         let ur2 = nu_r[0] * nu_r[0] + nu_r[1] * nu_r[1] + nu_r[2] * nu_r[2];
         let ug2 = nu[0] * nu[0] + nu[1] * nu[1] + nu[2] * nu[2];
@@ -231,6 +292,11 @@ impl Actuator {
                 ];
                 [f[0], f[1], f[2], m[0], m[1], m[2]]
             }
+            Actuator::Wrench(w) => {
+                let mut tau = [T::zero(); 6];
+                tau[w.axis] = a.clamp_re(-w.limit, w.limit);
+                tau
+            }
         }
     }
 }
@@ -253,7 +319,26 @@ pub(crate) struct ActuatorTerms {
     /// Some fin has a surge lift component or a drag moment (`r x e_x != 0`); without, a fin's
     /// lift acts on entries 1..6 only and its drag on surge only.
     fin_full_columns: bool,
+    wrench: [WrenchTerm; MAX_ACTUATORS],
+    n_wrench: usize,
 }
+
+/// A wrench axis: `tau[axis] += clamp(a or u, -limit, limit)`.
+#[derive(Debug, Clone, Copy)]
+struct WrenchTerm {
+    state: usize,
+    axis: usize,
+    limit: f64,
+    /// No lag: the command acts.
+    direct: bool,
+}
+
+const NO_WRENCH: WrenchTerm = WrenchTerm {
+    state: 0,
+    axis: 0,
+    limit: 0.0,
+    direct: false,
+};
 
 /// A thruster: `tau += T [d; r x d] + Q [0; d]`.
 #[derive(Debug, Clone, Copy)]
@@ -311,6 +396,8 @@ impl ActuatorTerms {
             fins: [NO_FIN; MAX_ACTUATORS],
             n_fins: 0,
             fin_full_columns: false,
+            wrench: [NO_WRENCH; MAX_ACTUATORS],
+            n_wrench: 0,
         };
         for (state, a) in actuators.iter().take(MAX_ACTUATORS).enumerate() {
             match a {
@@ -360,6 +447,15 @@ impl ActuatorTerms {
                         drag: [-kd, 0.0, 0.0, -kd * rx[0], -kd * rx[1], -kd * rx[2]],
                     };
                     me.n_fins += 1;
+                }
+                Actuator::Wrench(w) => {
+                    me.wrench[me.n_wrench] = WrenchTerm {
+                        state,
+                        axis: w.axis,
+                        limit: w.limit,
+                        direct: w.time_constant_s.is_none(),
+                    };
+                    me.n_wrench += 1;
                 }
             }
         }
@@ -413,6 +509,27 @@ impl ActuatorTerms {
             }
         }
         tau
+    }
+
+    /// True when the vehicle takes a commanded wrench ([`ActuatorTerms::add_wrench`]).
+    #[inline(always)]
+    pub(crate) fn has_wrench(&self) -> bool {
+        self.n_wrench > 0
+    }
+
+    /// Adds the commanded wrench: the command `u` on the axes without lag, the lagged
+    /// state `a` on the others, each saturated at its limit.
+    #[inline(always)]
+    pub(crate) fn add_wrench<T: Real>(
+        &self,
+        tau: &mut [T; 6],
+        a: &[T; MAX_ACTUATORS],
+        u: &[T; MAX_ACTUATORS],
+    ) {
+        for w in &self.wrench[..self.n_wrench] {
+            let v = if w.direct { u[w.state] } else { a[w.state] };
+            tau[w.axis] += v.clamp_re(-w.limit, w.limit);
+        }
     }
 
     /// Adds the thrusters' forces; `ARMS`: with the moment arm products.

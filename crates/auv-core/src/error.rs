@@ -64,6 +64,15 @@ pub enum Error {
         /// What was expected.
         expected: &'static str,
     },
+    /// A setting that does not fit the rest of the vehicle file (a wrench-commanded vehicle
+    /// with thrusters, an axis listed twice, ...).
+    #[error("{field}: {problem}")]
+    InvalidSetting {
+        /// Field name as in the vehicle file.
+        field: &'static str,
+        /// What is wrong, and how to mend it.
+        problem: &'static str,
+    },
     /// A parameter is outside its physical range.
     #[error("{field} = {value} is invalid: expected {expected}")]
     InvalidParameter {

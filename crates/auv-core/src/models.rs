@@ -6,6 +6,7 @@
 //! | [`Diving`] | `w q theta z` | `delta_s` | `c11 c12 c13 c21 c22 c23 d1 d2` | HUGIN eq. 22-23 |
 //! | [`Speed`] | `u` | `n` | `X_u X_uu T_nn` | HUGIN eq. 9-10 |
 //! | [`Dof`] | one velocity | `tau` | `m d1 d2 g` | Matsya eq. 80, MAKO eq. 6 |
+//! | [`DofPose`] | one velocity and its pose (`r psi`, `w z`, ...) | `tau` | `m d1 d2 g` | the same, with `eta' = x` |
 //! | [`FinLateral`] | `r psi` | `fin1..fin4` | `a1 b1 b2 b3 b4` | Gavia eq. 5 |
 //! | [`FinLongitudinal`] | `q theta z` | `fin1..fin4` | `c1 c2 d1 d2 d3 d4` | Gavia eq. 6 |
 //!
@@ -31,7 +32,7 @@ mod fins;
 mod lumped;
 mod physical;
 
-pub use dof::{Axis, Dof};
+pub use dof::{Axis, Dof, DofPose};
 #[cfg(feature = "alloc")]
 pub use file::SubsystemFile;
 pub use fins::{FinLateral, FinLongitudinal};

@@ -18,8 +18,9 @@
 //!   [`Dynamics<21, 8>`] on [`VehicleQuat`], whose [`System::project`](crate::system::System::project) renormalises `q`.
 //!
 //! Input `SVector<f64, 8>`: actuator commands in input order (thrusters then fins as in the
-//! vehicle file; rev/s for thrusters, rad for fins). Unused slots are ignored, their states
-//! stay zero.
+//! vehicle file; rev/s for thrusters, rad for fins), or for a wrench-commanded vehicle the
+//! body force and moment components it names (`X Y Z K M N`, N and N m; see
+//! [`crate::actuators::WrenchAxis`]). Unused slots are ignored, their states stay zero.
 //!
 //! Building: [`Vehicle::new`] from a [`VehicleParams`] (a vehicle file), or
 //! [`Vehicle::from_parts`] from the physical building blocks (no allocation).
@@ -272,12 +273,18 @@ impl Vehicle {
         let mut act_inv_tc = [1.0; MAX_ACTUATORS];
         let mut act_rate = [f64::INFINITY; MAX_ACTUATORS];
         for (i, a) in parts.actuators.iter().enumerate() {
-            let (lim, tc, rate) = match a {
-                Actuator::Thruster(t) => (t.n_max_rps, t.time_constant_s, t.rate_limit),
-                Actuator::Fin(f) => (f.delta_max_rad, f.time_constant_s, f.rate_limit),
+            let (lim, inv_tc, rate) = match a {
+                Actuator::Thruster(t) => (t.n_max_rps, 1.0 / t.time_constant_s, t.rate_limit),
+                Actuator::Fin(f) => (f.delta_max_rad, 1.0 / f.time_constant_s, f.rate_limit),
+                // Without a lag the state is unused: it stays at rest (rate zero).
+                Actuator::Wrench(w) => (
+                    w.limit,
+                    w.time_constant_s.map_or(0.0, |tc| 1.0 / tc),
+                    f64::INFINITY,
+                ),
             };
             act_lim[i] = lim;
-            act_inv_tc[i] = 1.0 / tc;
+            act_inv_tc[i] = inv_tc;
             act_rate[i] = rate;
         }
         Ok(Self {
@@ -404,7 +411,8 @@ impl Vehicle {
         self.damping.force(nu_r, self.rho)
     }
 
-    /// The generalized force of all actuators in states `a`.
+    /// The generalized force of all actuators in states `a` (for a wrench axis without lag,
+    /// `a` holds its command: [`Actuator::acting`]).
     pub fn actuator_force<T: Real>(
         &self,
         a: &[T; MAX_ACTUATORS],
@@ -418,17 +426,31 @@ impl Vehicle {
             ur: ur2.sqrt(),
             ug: ug2.sqrt(),
         };
-        self.actuator_force_at(a, nu_r, &s)
+        self.actuator_force_at(a, a, nu_r, &s)
     }
 
+    /// The actuators' generalized force with states `a` and commands `u` (the commands
+    /// act on the wrench axes without lag).
     #[inline(always)]
     fn actuator_force_at<T: Real>(
         &self,
         a: &[T; MAX_ACTUATORS],
+        u: &[T; MAX_ACTUATORS],
         nu_r: &[T; 6],
         s: &Speeds<T>,
     ) -> [T; 6] {
-        self.act_terms.force(a, nu_r, s)
+        let mut tau = self.act_terms.force(a, nu_r, s);
+        // One predictable branch for the vehicles with thrusters and fins.
+        if self.act_terms.has_wrench() {
+            self.act_terms.add_wrench(&mut tau, a, u);
+        }
+        tau
+    }
+
+    /// True when the vehicle's inputs are a commanded body wrench (`X Y Z K M N`, a vehicle
+    /// file with `[inputs] kind = "wrench"`).
+    pub fn is_wrench_commanded(&self) -> bool {
+        self.act_terms.has_wrench()
     }
 
     /// Body-frame accelerations `nu'` and actuator rates `a'` for attitude `ned_from_body`,
@@ -472,7 +494,7 @@ impl Vehicle {
         let p = self.m_mul.mul_vec(&nu_r);
         let c = coriolis_from_momenta(&[p[0], p[1], p[2]], &[p[3], p[4], p[5]], &nu_r);
         let g = self.restoring_terms.g(&down);
-        let tau = self.actuator_force_at(a, &nu_r, &speeds);
+        let tau = self.actuator_force_at(a, u, &nu_r, &speeds);
         for i in 0..6 {
             rhs[i] += tau[i] - c[i] - g[i];
         }

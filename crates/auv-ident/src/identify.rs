@@ -8,6 +8,7 @@ use crate::error::Result;
 use crate::hugin::{HuginParams, hugin_start};
 use crate::models::{NamedModel, VehicleFile};
 use crate::oe::{self, OeParams, OeReport};
+use crate::rates::with_derived_rates;
 use crate::report::IdentReport;
 use crate::validate::{self, ValidationReport};
 
@@ -15,7 +16,9 @@ use crate::validate::{self, ValidationReport};
 #[derive(Debug, Clone, PartialEq)]
 pub enum Start {
     /// HUGIN for `steering` with `v`, `r` measured, equation error otherwise, falling back
-    /// to the model's neutral values when neither applies.
+    /// to the model's neutral values when neither applies. A rate the data does not log is
+    /// taken as the smoothed derivative of its angle for the start
+    /// ([`crate::rates::with_derived_rates`]).
     Auto,
     /// The HUGIN black-box start (steering).
     Hugin,
@@ -144,13 +147,15 @@ fn find_start(
     opts: &IdentOptions,
 ) -> Result<(Vec<f64>, String)> {
     let neutral = oe::default_start(model.as_model());
+    // A rate the data does not log, from its angle (for the starts only).
+    let derived = with_derived_rates(model.as_model(), train);
+    let train = derived.as_slice();
     let hugin = || -> Result<Vec<f64>> {
         let h = hugin_start(train, &["v", "r"], "delta_r", &opts.hugin)?;
         Ok(h.steering_params()?.to_vec())
     };
     let ee = || -> Result<Vec<f64>> {
-        if let NamedModel::Dof(m) = model {
-            let axis = m.model.axis;
+        if let Some(axis) = model.dof_axis() {
             let (p, _) =
                 dof_equation_error(train, axis.velocity_name(), "tau", opts.ee.half_window)?;
             return Ok(p.to_vec());

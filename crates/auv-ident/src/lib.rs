@@ -25,6 +25,7 @@ pub mod model;
 pub mod models;
 pub mod oe;
 pub mod plot;
+pub mod rates;
 pub mod report;
 pub mod sim;
 pub mod test_models;

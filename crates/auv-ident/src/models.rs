@@ -12,7 +12,8 @@ use crate::model::{Equations, OeModel, ParamSpec};
 use crate::vehicle_model::VehicleModel;
 use auv_core::Real;
 use auv_core::models::{
-    Axis, Diving, Dof, FinLateral, FinLongitudinal, Parametric, Speed, Steering, SubsystemFile,
+    Axis, Diving, Dof, DofPose, FinLateral, FinLongitudinal, Parametric, Speed, Steering,
+    SubsystemFile,
 };
 use auv_core::vehicle::VehicleParams;
 use nalgebra::SVector;
@@ -192,6 +193,9 @@ pub enum NamedModel {
     Speed(CoreModel<Speed, 1, 1>),
     /// `dof:<axis>`: one velocity, input `tau`.
     Dof(CoreModel<Dof, 1, 1>),
+    /// `dof:<axis>` when the data has the axis's pose (`psi` for yaw, `z` for heave, ...):
+    /// the velocity and its pose as states, input `tau`.
+    DofPose(CoreModel<DofPose, 2, 1>),
     /// `lateral`: Gavia yaw with four fins, states `r psi`, inputs `fin1..fin4`.
     Lateral(CoreModel<FinLateral, 2, 4>),
     /// `longitudinal`: Gavia pitch with four fins, states `q theta z`, inputs `fin1..fin4`.
@@ -207,6 +211,7 @@ macro_rules! each {
             NamedModel::Diving($m) => $e,
             NamedModel::Speed($m) => $e,
             NamedModel::Dof($m) => $e,
+            NamedModel::DofPose($m) => $e,
             NamedModel::Lateral($m) => $e,
             NamedModel::Longitudinal($m) => $e,
             NamedModel::Vehicle(v) => {
@@ -232,7 +237,19 @@ impl NamedModel {
     /// start from a HUGIN or equation-error estimate instead). `u0` (m/s) is the cruise speed
     /// for `diving`/`longitudinal`; when `None` it is the mean `u` of `data`, else an error
     /// naming the missing column.
+    ///
+    /// The outputs are the model's states that `data` measures (a column with a valid
+    /// sample in some experiment): a rate when it is logged, else the angle it integrates
+    /// to, both when both are (all states when the data measures none of them, so that
+    /// [`NamedModel::check_columns`] names what is missing). `dof:<axis>` takes its pose as
+    /// a second state ([`DofPose`]) when the data has it (`psi` for yaw, `z` for heave:
+    /// [`Axis::pose_name`]), so a heading-only log fits `dof:yaw`.
     pub fn by_name(name: &str, data: &[Experiment], u0: Option<f64>) -> Result<NamedModel> {
+        Ok(Self::neutral(name, data, u0)?.measuring(data))
+    }
+
+    /// The model of that name with all its states as outputs.
+    fn neutral(name: &str, data: &[Experiment], u0: Option<f64>) -> Result<NamedModel> {
         let cruise = || -> Result<f64> {
             if let Some(u) = u0 {
                 return Ok(u);
@@ -373,29 +390,108 @@ impl NamedModel {
     }
 
     /// The data columns this model needs in every experiment (others of its outputs are
-    /// optional).
+    /// optional), besides one of [`NamedModel::any_of_columns`].
     pub fn required_columns(&self) -> Vec<String> {
         let v: Vec<&str> = match self {
-            NamedModel::Steering(_) => vec!["v", "r", "delta_r"],
-            NamedModel::Diving(_) => vec!["q", "theta", "delta_s"],
+            NamedModel::Steering(_) => vec!["v", "delta_r"],
+            NamedModel::Diving(_) => vec!["theta", "delta_s"],
             NamedModel::Speed(_) => vec!["u", "n"],
-            NamedModel::Dof(m) => vec![m.model.axis.velocity_name(), "tau"],
-            NamedModel::Lateral(_) => vec!["r", "fin1", "fin2", "fin3", "fin4"],
-            NamedModel::Longitudinal(_) => vec!["q", "theta", "fin1", "fin2", "fin3", "fin4"],
+            NamedModel::Dof(_) | NamedModel::DofPose(_) => vec!["tau"],
+            NamedModel::Lateral(_) => vec!["fin1", "fin2", "fin3", "fin4"],
+            NamedModel::Longitudinal(_) => vec!["theta", "fin1", "fin2", "fin3", "fin4"],
             // Every command; the outputs are each optional (at least one is needed).
             NamedModel::Vehicle(v) => return v.model.inputs(),
         };
         v.into_iter().map(String::from).collect()
     }
 
-    /// Checks that every experiment has the required columns, naming the first missing one.
+    /// Columns of which every experiment needs at least one (empty: none): a rate or the
+    /// angle it integrates to (`r` or `psi` for `steering`, `lateral` and `dof:yaw`; `w` or
+    /// `z` for `dof:heave`).
+    pub fn any_of_columns(&self) -> Vec<String> {
+        let v: Vec<&str> = match self {
+            NamedModel::Steering(_) | NamedModel::Lateral(_) => vec!["r", "psi"],
+            NamedModel::Dof(m) => {
+                let a = m.model.axis;
+                [Some(a.velocity_name()), a.pose_name()]
+                    .into_iter()
+                    .flatten()
+                    .collect()
+            }
+            NamedModel::DofPose(m) => m.model.state_names().to_vec(),
+            _ => Vec::new(),
+        };
+        v.into_iter().map(String::from).collect()
+    }
+
+    /// Checks that every experiment has the required columns and one of
+    /// [`NamedModel::any_of_columns`], naming the first missing one (`r or psi` for a
+    /// choice).
     pub fn check_columns(&self, data: &[Experiment]) -> Result<()> {
+        let name = self.as_model().name();
+        let any = self.any_of_columns();
         for e in data {
             for c in self.required_columns() {
-                e.require(&self.as_model().name(), &c)?;
+                e.require(&name, &c)?;
+            }
+            if !any.is_empty() && !any.iter().any(|c| e.channel(c).is_some()) {
+                return Err(Error::MissingColumn {
+                    model: name,
+                    column: any.join(" or "),
+                });
             }
         }
         Ok(())
+    }
+
+    /// The model with the states that `data` measures as its outputs (see
+    /// [`NamedModel::by_name`]); `dof:<axis>` with its pose as a state when `data` has it.
+    fn measuring(self, data: &[Experiment]) -> NamedModel {
+        fn pick(states: &[String], data: &[Experiment]) -> Vec<usize> {
+            let v: Vec<usize> = (0..states.len())
+                .filter(|&i| data.iter().any(|e| e.valid_count(&states[i]) > 0))
+                .collect();
+            if v.is_empty() {
+                (0..states.len()).collect()
+            } else {
+                v
+            }
+        }
+        macro_rules! adapt {
+            ($m:expr) => {{
+                let o = pick(&$m.states, data);
+                $m.with_outputs(&o)
+            }};
+        }
+        match self {
+            NamedModel::Dof(m) => {
+                let pose = m.model.axis.pose_name();
+                let logged = pose.is_some_and(|p| data.iter().any(|e| e.valid_count(p) > 0));
+                match DofPose::new(m.model) {
+                    Some(pm) if logged => {
+                        let states = pm.state_names();
+                        let mut c = CoreModel::new(pm, m.name.clone(), &states, &["tau"]);
+                        c.bounds = m.bounds.clone();
+                        NamedModel::DofPose(adapt!(c))
+                    }
+                    _ => NamedModel::Dof(m),
+                }
+            }
+            NamedModel::Steering(m) => NamedModel::Steering(adapt!(m)),
+            NamedModel::Diving(m) => NamedModel::Diving(adapt!(m)),
+            NamedModel::Lateral(m) => NamedModel::Lateral(adapt!(m)),
+            NamedModel::Longitudinal(m) => NamedModel::Longitudinal(adapt!(m)),
+            other => other,
+        }
+    }
+
+    /// The axis of a `dof:<axis>` model (with or without its pose state).
+    pub fn dof_axis(&self) -> Option<Axis> {
+        match self {
+            NamedModel::Dof(m) => Some(m.model.axis),
+            NamedModel::DofPose(m) => Some(m.model.axis),
+            _ => None,
+        }
     }
 
     /// The model as an [`OeModel`] trait object.
@@ -411,6 +507,7 @@ impl NamedModel {
             NamedModel::Diving(m) => Ok(m.model.set_params(theta)?),
             NamedModel::Speed(m) => Ok(m.model.set_params(theta)?),
             NamedModel::Dof(m) => Ok(m.model.set_params(theta)?),
+            NamedModel::DofPose(m) => Ok(m.model.set_params(theta)?),
             NamedModel::Lateral(m) => Ok(m.model.set_params(theta)?),
             NamedModel::Longitudinal(m) => Ok(m.model.set_params(theta)?),
         }
@@ -435,6 +532,7 @@ impl NamedModel {
             NamedModel::Diving(m) => f.diving = Some(m.with_params(theta)?),
             NamedModel::Speed(m) => f.speed = Some(m.with_params(theta)?),
             NamedModel::Dof(m) => f.dof.push(m.with_params(theta)?),
+            NamedModel::DofPose(m) => f.dof.push(m.with_params(theta)?.dof()),
             NamedModel::Lateral(m) => f.lateral = Some(m.with_params(theta)?),
             NamedModel::Longitudinal(m) => f.longitudinal = Some(m.with_params(theta)?),
             NamedModel::Vehicle(_) => {

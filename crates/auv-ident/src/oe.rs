@@ -57,8 +57,9 @@ pub struct OeParams {
     pub gradient_tolerance: f64,
     /// Initial Levenberg-Marquardt damping, relative to `diag(J^T J)`.
     pub lambda_init: f64,
-    /// Estimate the initial values of the measured states of each experiment (else they are
-    /// the first measured samples).
+    /// Estimate the initial values of the measured states of each experiment, and of the
+    /// rates it does not log whose angle it does (else they are the first measured samples,
+    /// and the angle's slope: [`crate::sim::initial_state`]).
     pub estimate_initial_state: bool,
     /// Channel weights.
     pub weights: Weights,
@@ -319,9 +320,18 @@ impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
             }
             let x0_base = sim::initial_state(model, exp, &theta);
             let states = model.states();
+            // The measured states, and a rate the experiment does not log whose angle it
+            // does (the heading's slope is the yaw rate: observable through the angle).
+            let observed = |s: &String| outputs.contains(s) && exp.valid_count(s) > 0;
             let x0_free: Vec<usize> = if params.estimate_initial_state {
                 (0..d.nx)
-                    .filter(|&i| outputs.contains(&states[i]) && exp.valid_count(&states[i]) > 0)
+                    .filter(|&i| {
+                        let s = &states[i];
+                        observed(s)
+                            || (exp.valid_count(s) == 0
+                                && crate::rates::pose_of_rate(&states, s)
+                                    .is_some_and(|p| observed(&p.to_string())))
+                    })
                     .collect()
             } else {
                 Vec::new()

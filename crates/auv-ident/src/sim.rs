@@ -387,8 +387,20 @@ fn check_len(what: &'static str, expected: usize, got: usize) -> Result<()> {
 }
 
 /// The model's initial state at the experiment's first valid samples, at parameters `p`.
+///
+/// A rate the experiment does not log starts at the slope of the angle it integrates to
+/// when the experiment logs that ([`crate::rates::pose_of_rate`], [`crate::rates::start_slope`]:
+/// `r` from the heading, `w` from the depth of `dof:heave`), else as the model says (zero
+/// by default).
 pub fn initial_state<M: OeModel + ?Sized>(model: &M, exp: &Experiment, p: &[f64]) -> Vec<f64> {
-    let mut x0 = vec![0.0; model.states().len()];
-    model.initial_state(&|name| exp.first_valid(name), p, &mut x0);
+    let states = model.states();
+    let mut x0 = vec![0.0; states.len()];
+    let first = |name: &str| {
+        exp.first_valid(name).or_else(|| {
+            let pose = crate::rates::pose_of_rate(&states, name)?;
+            crate::rates::start_slope(exp.t(), exp.channel(pose)?)
+        })
+    };
+    model.initial_state(&first, p, &mut x0);
     x0
 }

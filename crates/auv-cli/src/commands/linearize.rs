@@ -167,6 +167,7 @@ pub fn execute(args: Args) -> CliResult {
         let (val, unit) = match vehicle.actuators()[names.iter().position(|n| n == k).unwrap()] {
             auv_core::actuators::Actuator::Thruster(_) => (v * 60.0, "rpm"),
             auv_core::actuators::Actuator::Fin(_) => (v.to_degrees(), "deg"),
+            auv_core::actuators::Actuator::Wrench(w) => (*v, if w.axis < 3 { "N" } else { "N m" }),
         };
         print!("  {k} = {} {unit}", cell(val));
     }

@@ -69,6 +69,21 @@ impl Axis {
         self.index() >= 3
     }
 
+    /// The pose coordinate this axis's velocity integrates to in the decoupled model
+    /// ([`DofPose`]): `z` for heave (`z' = w`), `phi`, `theta`, `psi` for roll, pitch and yaw
+    /// (`phi' = p`, `theta' = q`, `psi' = r`), each exact at zero roll and pitch, the
+    /// decoupled model's own assumption. `None` for surge and sway, whose NED positions `x`,
+    /// `y` are not along the body axis once the vehicle has turned.
+    pub const fn pose_name(self) -> Option<&'static str> {
+        match self {
+            Axis::Surge | Axis::Sway => None,
+            Axis::Heave => Some("z"),
+            Axis::Roll => Some("phi"),
+            Axis::Pitch => Some("theta"),
+            Axis::Yaw => Some("psi"),
+        }
+    }
+
     /// Parses an axis name (`surge`) or its velocity name (`u`).
     pub fn from_name(s: &str) -> Option<Axis> {
         Axis::ALL
@@ -126,7 +141,82 @@ impl Dof {
     }
 
     fn rhs<T: Real>(&self, x: &SVector<T, 1>, u: &SVector<T, 1>, p: &[T]) -> SVector<T, 1> {
-        let v = x[0];
-        SVector::from([(u[0] - p[1] * v - p[2] * v.sq_signed() - p[3]) / p[0]])
+        SVector::from([acceleration(x[0], u[0], p)])
+    }
+}
+
+/// `x' = (tau - d1 x - d2 |x| x - g) / m` with `p = [m, d1, d2, g]`: the one equation of
+/// [`Dof`] and [`DofPose`].
+#[inline]
+fn acceleration<T: Real>(x: T, tau: T, p: &[T]) -> T {
+    (tau - p[1] * x - p[2] * x.sq_signed() - p[3]) / p[0]
+}
+
+/// [`Dof`] with its pose coordinate as a second, integrated state:
+///
+/// ```text
+/// m x' + d1 x + d2 |x| x + g = tau
+/// eta' = x
+/// ```
+///
+/// States `[x eta]`: the velocity along [`DofPose::axis`] (m/s or rad/s) and the pose it
+/// integrates to ([`Axis::pose_name`]: depth `z` in m for heave, `phi`, `theta`, `psi` in rad
+/// for roll, pitch and yaw); input `[tau]` (N or N m). The same parameters as [`Dof`], so a
+/// degree of freedom is identified from the pose alone when its velocity is not logged (a
+/// heading without a yaw rate, a depth without a heave velocity). `eta' = x` is the
+/// kinematics at zero roll and pitch, the decoupled model's own assumption.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DofPose {
+    /// The degree of freedom (heave, roll, pitch or yaw: the ones with a pose along them).
+    pub axis: Axis,
+    /// Mass plus added mass, kg (or inertia plus added inertia, kg m^2). Must be positive.
+    pub m: f64,
+    /// Linear damping, N s/m (N m s/rad).
+    pub d1: f64,
+    /// Quadratic damping, N s^2/m^2 (N m s^2/rad^2).
+    pub d2: f64,
+    /// Constant gravity and buoyancy load, N (N m).
+    #[serde(default)]
+    pub g: f64,
+}
+
+parametric_model!(DofPose, "dof", 2, 1, [m, d1, d2, g], affine: false);
+
+impl DofPose {
+    /// `dof` with its pose as a second state; `None` for surge and sway (no pose along the
+    /// axis, [`Axis::pose_name`]).
+    pub fn new(dof: Dof) -> Option<Self> {
+        dof.axis.pose_name()?;
+        Some(Self {
+            axis: dof.axis,
+            m: dof.m,
+            d1: dof.d1,
+            d2: dof.d2,
+            g: dof.g,
+        })
+    }
+
+    /// The single-state model with the same parameters (what a subsystem file holds).
+    pub fn dof(&self) -> Dof {
+        Dof {
+            axis: self.axis,
+            m: self.m,
+            d1: self.d1,
+            d2: self.d2,
+            g: self.g,
+        }
+    }
+
+    /// The state names: the velocity and the pose (`["r", "psi"]` for yaw).
+    pub fn state_names(&self) -> [&'static str; 2] {
+        [
+            self.axis.velocity_name(),
+            self.axis.pose_name().unwrap_or("pose"),
+        ]
+    }
+
+    fn rhs<T: Real>(&self, x: &SVector<T, 2>, u: &SVector<T, 1>, p: &[T]) -> SVector<T, 2> {
+        SVector::from([acceleration(x[0], u[0], p), x[0]])
     }
 }

@@ -96,9 +96,16 @@ pub fn resolve_channel(key: &str, vehicle: &Vehicle) -> Result<ChannelKey, Probl
         if let Some(base) = key.strip_suffix(suffix)
             && let Some(i) = names.iter().position(|n| n == base)
         {
-            let is_fin = matches!(vehicle.actuators()[i], Actuator::Fin(_));
-            if is_fin != wants_fin {
-                let (kind, hint) = if is_fin {
+            let act = vehicle.actuators()[i];
+            let is_fin = matches!(act, Actuator::Fin(_));
+            let is_wrench = matches!(act, Actuator::Wrench(_));
+            if is_fin != wants_fin || is_wrench {
+                let (kind, hint) = if is_wrench {
+                    (
+                        "a body force or moment (N, N m)",
+                        format!("use `{base}` (SI, no unit suffix)"),
+                    )
+                } else if is_fin {
                     (
                         "a control surface (rad)",
                         format!("use `{base}` (rad) or `{base}_deg`"),
@@ -129,10 +136,11 @@ pub fn channel_keys(vehicle: &Vehicle) -> Vec<String> {
     let mut v = Vec::new();
     for (n, a) in vehicle.input_names().iter().zip(vehicle.actuators()) {
         v.push(n.clone());
-        v.push(match a {
-            Actuator::Fin(_) => format!("{n}_deg"),
-            Actuator::Thruster(_) => format!("{n}_rpm"),
-        });
+        match a {
+            Actuator::Fin(_) => v.push(format!("{n}_deg")),
+            Actuator::Thruster(_) => v.push(format!("{n}_rpm")),
+            Actuator::Wrench(_) => {}
+        }
     }
     v
 }
@@ -591,7 +599,9 @@ impl Scenario {
                     ));
                 }
             };
-            // Where the output goes: a channel (with unit) or a generalised force.
+            // Where the output goes: a channel (with unit) or a generalised force (through
+            // the thrusters' allocation, or straight to the axis of a wrench-commanded
+            // vehicle, whose allocation is the identity).
             let force = FORCES.iter().position(|f| *f == l.output);
             let targets: Vec<(usize, f64)> = match force {
                 Some(dof) => {
@@ -600,7 +610,7 @@ impl Scenario {
                         .actuators()
                         .iter()
                         .enumerate()
-                        .filter(|(_, a)| matches!(a, Actuator::Thruster(_)))
+                        .filter(|(_, a)| matches!(a, Actuator::Thruster(_) | Actuator::Wrench(_)))
                         .map(|(i, _)| i)
                         .collect();
                     let gains = allocate(&t, &thr, dof);
@@ -609,7 +619,7 @@ impl Scenario {
                             format!("{path}.output"),
                             Problem::Invalid {
                                 value: f64::NAN,
-                                expected: "a force or moment the vehicle's thrusters can produce",
+                                expected: "a force or moment the vehicle's thrusters (or commanded wrench axes) can produce",
                             },
                         ));
                     }

@@ -134,6 +134,7 @@ impl SpecError {
             E::NotFinite { field }
             | E::NotDissipative { field, .. }
             | E::InvalidParameter { field, .. }
+            | E::InvalidSetting { field, .. }
             | E::MissingParameter { field } => String::from(*field),
             E::InvalidActuatorParameter {
                 group,

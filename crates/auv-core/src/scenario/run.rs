@@ -60,9 +60,9 @@ impl Scenario {
             }
             row[0] = t;
             row[1..13].copy_from_slice(&x.as_slice()[..12]);
-            for k in 0..n_in {
+            for (k, a) in sys.actuators().iter().enumerate().take(n_in) {
                 row[13 + k] = u[k];
-                row[13 + n_in + k] = x[idx::ACT + k];
+                row[13 + n_in + k] = a.acting(x[idx::ACT + k], u[k]);
             }
             for (j, l) in refs.clone().zip(loops) {
                 row[j] = l.reference(t);

@@ -85,7 +85,7 @@ impl Group {
 fn fin_moment(a: &Actuator, axis: usize) -> f64 {
     match a {
         Actuator::Fin(f) => -a.allocation_column()[axis] * f.area_m2 * f.cl_delta,
-        Actuator::Thruster(_) => 0.0,
+        Actuator::Thruster(_) | Actuator::Wrench(_) => 0.0,
     }
 }
 

@@ -5,7 +5,7 @@ use alloc::vec::Vec;
 
 use super::params::{Dof, VehicleParams};
 use super::{Vehicle, VehicleParts};
-use crate::actuators::{Actuator, Fin, MAX_ACTUATORS, Thruster};
+use crate::actuators::{Actuator, Fin, MAX_ACTUATORS, Thruster, WrenchAxis};
 use crate::error::Error;
 use crate::hydro::{Crossflow, Damping, HullLiftDrag, lamb_k_factors};
 use crate::restoring::Restoring;
@@ -443,6 +443,128 @@ impl Vehicle {
         let damping = Damping::new(lin, rate, decay_dofs, quadratic, crossflow, hull);
 
         // Actuators.
+        let acts = match p.inputs.wrench_axes() {
+            Some(axes) => wrench_actuators(p, &axes)?,
+            None => actuators(p)?,
+        };
+
+        let mut v = Vehicle::from_parts(VehicleParts {
+            m_rb,
+            m_a,
+            drop_munk_moments: am.drop_munk_moments,
+            damping,
+            restoring: Restoring {
+                weight_n: weight,
+                buoyancy_n: buoyancy,
+                r_g,
+                r_b,
+            },
+            rho_kgpm3: rho,
+            actuators: &acts,
+        })?;
+        v.names = p.input_names().into_iter().map(String::from).collect();
+        Ok(v)
+    }
+}
+
+/// Field paths of the per-axis wrench settings, in axis order (errors name them).
+const WRENCH_TC_FIELDS: [&str; 6] = [
+    "inputs.time_constant_s.X",
+    "inputs.time_constant_s.Y",
+    "inputs.time_constant_s.Z",
+    "inputs.time_constant_s.K",
+    "inputs.time_constant_s.M",
+    "inputs.time_constant_s.N",
+];
+const WRENCH_LIMIT_FIELDS: [&str; 6] = [
+    "inputs.limit.X",
+    "inputs.limit.Y",
+    "inputs.limit.Z",
+    "inputs.limit.K",
+    "inputs.limit.M",
+    "inputs.limit.N",
+];
+
+/// The wrench axes of a wrench-commanded vehicle (`[inputs] kind = "wrench"`): each axis
+/// once, time constants and limits positive, per-axis settings only for commanded axes, no
+/// thrusters or fins.
+fn wrench_actuators(
+    p: &VehicleParams,
+    axes: &[super::params::WrenchAxisName],
+) -> Result<Vec<Actuator>, Error> {
+    use super::params::PerAxis;
+    if !p.thrusters.is_empty() || !p.fins.is_empty() {
+        return Err(Error::InvalidSetting {
+            field: "inputs.kind",
+            problem: "a wrench-commanded vehicle (kind = \"wrench\") has no thrusters or fins: \
+                      remove its [[thrusters]] and [[fins]], or the [inputs] table",
+        });
+    }
+    if axes.is_empty() {
+        return Err(Error::InvalidSetting {
+            field: "inputs.axes",
+            problem: "lists no axis (give some of X, Y, Z, K, M, N, or leave it out for all six)",
+        });
+    }
+    for (k, a) in axes.iter().enumerate() {
+        if axes[..k].contains(a) {
+            return Err(Error::InvalidSetting {
+                field: "inputs.axes",
+                problem: "lists an axis twice",
+            });
+        }
+    }
+    // A per-axis setting for an axis that is not commanded is a mistake in the file.
+    for (set, fields) in [
+        (&p.inputs.time_constant_s, &WRENCH_TC_FIELDS),
+        (&p.inputs.limit, &WRENCH_LIMIT_FIELDS),
+    ] {
+        if let Some(PerAxis::Axes(v)) = set {
+            for (i, x) in v.iter().enumerate() {
+                if x.is_some() && !axes.iter().any(|a| a.index() == i) {
+                    return Err(Error::InvalidSetting {
+                        field: fields[i],
+                        problem: "sets an axis that inputs.axes does not list",
+                    });
+                }
+            }
+        }
+    }
+    let one = |set: &Option<PerAxis>, a: super::params::WrenchAxisName, field: &'static str| {
+        match set.as_ref().and_then(|s| s.get(a)) {
+            Some(v) => positive(field, v).map(Some),
+            None => Ok(None),
+        }
+    };
+    axes.iter()
+        .map(|&a| {
+            let i = a.index();
+            Ok(Actuator::Wrench(WrenchAxis {
+                axis: i,
+                time_constant_s: one(&p.inputs.time_constant_s, a, WRENCH_TC_FIELDS[i])?,
+                limit: one(&p.inputs.limit, a, WRENCH_LIMIT_FIELDS[i])?.unwrap_or(f64::INFINITY),
+            }))
+        })
+        .collect()
+}
+
+/// The thrusters and fins of a vehicle file, checked (each error names the actuator).
+fn actuators(p: &VehicleParams) -> Result<Vec<Actuator>, Error> {
+    {
+        if p.inputs != Default::default() {
+            let field = if p.inputs.axes.is_some() {
+                "inputs.axes"
+            } else if p.inputs.time_constant_s.is_some() {
+                "inputs.time_constant_s"
+            } else {
+                "inputs.limit"
+            };
+            return Err(Error::InvalidSetting {
+                field,
+                problem: "is a setting of a wrench-commanded vehicle: add kind = \"wrench\" to \
+                          [inputs] (the inputs are then X Y Z K M N in place of thrusters and fins)",
+            });
+        }
         let count = p.thrusters.len() + p.fins.len();
         if count > MAX_ACTUATORS {
             return Err(Error::TooManyActuators {
@@ -504,22 +626,6 @@ impl Vehicle {
                 },
             }));
         }
-
-        let mut v = Vehicle::from_parts(VehicleParts {
-            m_rb,
-            m_a,
-            drop_munk_moments: am.drop_munk_moments,
-            damping,
-            restoring: Restoring {
-                weight_n: weight,
-                buoyancy_n: buoyancy,
-                r_g,
-                r_b,
-            },
-            rho_kgpm3: rho,
-            actuators: &acts,
-        })?;
-        v.names = p.input_names().into_iter().map(String::from).collect();
-        Ok(v)
+        Ok(acts)
     }
 }

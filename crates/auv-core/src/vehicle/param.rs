@@ -303,15 +303,15 @@ fn nominal_of(v: &Vehicle, p: VehicleParam) -> Option<f64> {
             } else {
                 t.t_nn_forward
             }),
-            Actuator::Fin(_) => None,
+            _ => None,
         },
         VehicleParam::FinCl(i) => match act(i)? {
             Actuator::Fin(f) => Some(f.cl_delta),
-            Actuator::Thruster(_) => None,
+            _ => None,
         },
         VehicleParam::FinCd(i) => match act(i)? {
             Actuator::Fin(f) => Some(f.cd_delta2),
-            Actuator::Thruster(_) => None,
+            _ => None,
         },
         _ => None,
     }

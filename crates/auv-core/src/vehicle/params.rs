@@ -84,6 +84,175 @@ pub struct VehicleParams {
     /// Control surfaces (inputs in rad).
     #[serde(default)]
     pub fins: Vec<FinParams>,
+    /// What the inputs are: actuator commands (default), or the controller's body wrench.
+    #[serde(default, skip_serializing_if = "InputsParams::is_default")]
+    pub inputs: InputsParams,
+}
+
+/// `[inputs]`: what drives the vehicle.
+///
+/// ```toml
+/// [inputs]
+/// kind = "wrench"               # the controller's body wrench, in place of thruster commands
+/// axes = ["X", "Y", "Z", "N"]   # optional: the commanded axes (default all six)
+/// time_constant_s = 0.15        # optional first-order lag, s: one number, or per axis
+/// limit = { X = 40.0, N = 6.0 } # optional saturation, N or N m: one number, or per axis
+/// ```
+///
+/// With `kind = "wrench"` the inputs are the axes' names, `X Y Z` (body force, N) and `K M N`
+/// (body moment, N m), in the body frame (FRD) at the body origin, and the file has no
+/// thrusters or fins. An axis without a time constant acts at once.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InputsParams {
+    /// `actuators` (thrusters and fins, the default) or `wrench`.
+    #[serde(default)]
+    pub kind: InputKind,
+    /// The commanded wrench axes, in input order (default `X Y Z K M N`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub axes: Option<Vec<WrenchAxisName>>,
+    /// Lag from the commanded to the acting wrench, s (none when absent).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time_constant_s: Option<PerAxis>,
+    /// Saturation of the commanded wrench, N or N m (none when absent).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub limit: Option<PerAxis>,
+}
+
+impl InputsParams {
+    fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
+
+    /// The commanded axes, in input order, when the vehicle is wrench-commanded.
+    pub fn wrench_axes(&self) -> Option<Vec<WrenchAxisName>> {
+        (self.kind == InputKind::Wrench)
+            .then(|| self.axes.clone().unwrap_or_else(|| WrenchAxisName::ALL.to_vec()))
+    }
+}
+
+/// What drives a vehicle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum InputKind {
+    /// Thruster and fin commands (rev/s, rad).
+    #[default]
+    Actuators,
+    /// The body wrench `X Y Z K M N` (N, N m).
+    Wrench,
+}
+
+/// A body wrench axis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum WrenchAxisName {
+    /// Surge force, N.
+    X,
+    /// Sway force, N.
+    Y,
+    /// Heave force (down), N.
+    Z,
+    /// Roll moment, N m.
+    K,
+    /// Pitch moment, N m.
+    M,
+    /// Yaw moment, N m.
+    N,
+}
+
+impl WrenchAxisName {
+    /// All axes, in the order of the generalized force.
+    pub const ALL: [WrenchAxisName; 6] = [Self::X, Self::Y, Self::Z, Self::K, Self::M, Self::N];
+
+    /// Index into `[X Y Z K M N]`.
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The name (`X` ... `N`).
+    pub fn name(self) -> &'static str {
+        crate::actuators::WRENCH_AXES[self.index()]
+    }
+}
+
+/// A value for every wrench axis (one number) or per axis (a table `{ X = .., N = .. }`,
+/// axes left out have none).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PerAxis {
+    /// The same value on every axis.
+    All(f64),
+    /// Per axis, in the order `X Y Z K M N`.
+    Axes([Option<f64>; 6]),
+}
+
+impl PerAxis {
+    /// The value for `axis`.
+    pub fn get(&self, axis: WrenchAxisName) -> Option<f64> {
+        match self {
+            PerAxis::All(v) => Some(*v),
+            PerAxis::Axes(a) => a[axis.index()],
+        }
+    }
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(non_snake_case)]
+struct AxisTable {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    X: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    Y: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    Z: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    K: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    M: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    N: Option<f64>,
+}
+
+impl Serialize for PerAxis {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            PerAxis::All(v) => s.serialize_f64(*v),
+            PerAxis::Axes([x, y, z, k, m, n]) => AxisTable {
+                X: *x,
+                Y: *y,
+                Z: *z,
+                K: *k,
+                M: *m,
+                N: *n,
+            }
+            .serialize(s),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for PerAxis {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = PerAxis;
+            fn expecting(&self, f: &mut core::fmt::Formatter) -> core::fmt::Result {
+                f.write_str("a number, or a table of the axes X, Y, Z, K, M, N")
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<PerAxis, E> {
+                Ok(PerAxis::All(v))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<PerAxis, E> {
+                Ok(PerAxis::All(v as f64))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<PerAxis, E> {
+                Ok(PerAxis::All(v as f64))
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<PerAxis, A::Error> {
+                let t = AxisTable::deserialize(serde::de::value::MapAccessDeserializer::new(map))?;
+                Ok(PerAxis::Axes([t.X, t.Y, t.Z, t.K, t.M, t.N]))
+            }
+        }
+        d.deserialize_any(V)
+    }
 }
 
 /// Prolate spheroid hull.
@@ -407,8 +576,12 @@ pub struct FinParams {
 }
 
 impl VehicleParams {
-    /// Input names in input-vector order: thrusters, then fins.
+    /// Input names in input-vector order: thrusters, then fins; or the wrench axes of a
+    /// wrench-commanded vehicle (`X Y Z K M N`, [`InputsParams`]).
     pub fn input_names(&self) -> Vec<&str> {
+        if let Some(axes) = self.inputs.wrench_axes() {
+            return axes.iter().map(|a| a.name()).collect();
+        }
         self.thrusters
             .iter()
             .map(|t| t.name.as_str())

@@ -7,6 +7,10 @@
 //! the output-error cost so curved that Gauss-Newton crawls. Seed 001 fits `y = [v r]`
 //! (eq. 26) for the same reason. The heading stays in the data, where the effects that need
 //! it read it as measured (the current's projection, the gyro bias's kinematic check).
+//!
+//! An integral stays an output when the data does not log its rate (heading-only data,
+//! `dof:heave` from depth alone): it is then the only measurement of the dynamics, and its
+//! weight `1 / sigma^2` is its own noise level, like every channel's.
 
 use super::wrap::{DynModel, MAX_INPUTS};
 use crate::data::Experiment;
@@ -33,11 +37,22 @@ pub struct DynamicOutputs {
 }
 
 impl DynamicOutputs {
-    /// `model` without its integral outputs.
+    /// `model` without its integral outputs, except an integral that is the only
+    /// measurement of its rate (a heading without a yaw rate, the depth of `dof:heave`
+    /// without a heave velocity: [`crate::rates::pose_of_rate`]).
     pub fn new(model: NamedModel) -> Self {
         let all = model.outputs();
+        let states = model.states();
+        // The pose state of `dof:<axis>` is a pure integral too.
+        let dof_pose = model.dof_axis().and_then(|a| a.pose_name());
+        let integral = |n: &str| INTEGRAL_STATES.contains(&n) || dof_pose == Some(n);
+        let only_measurement = |n: &str| {
+            states.iter().any(|r| {
+                crate::rates::pose_of_rate(&states, r) == Some(n) && !all.contains(r)
+            })
+        };
         let keep: Vec<usize> = (0..all.len())
-            .filter(|&c| !INTEGRAL_STATES.contains(&all[c].as_str()))
+            .filter(|&c| !integral(&all[c]) || only_measurement(&all[c]))
             .collect();
         let outputs = keep.iter().map(|&c| all[c].clone()).collect();
         Self {
@@ -90,15 +105,17 @@ impl OeModel for DynamicOutputs {
 /// equation error, else the model's neutral values; `(values, method)`.
 pub fn start(model: &NamedModel, train: &[Experiment], how: &Start) -> (Vec<f64>, String) {
     let neutral = default_start(model.as_model());
+    // A rate the data does not log, from its angle (for the start only).
+    let derived = crate::rates::with_derived_rates(model.as_model(), train);
+    let train = derived.as_slice();
     let hugin = || -> Result<Vec<f64>> {
         let h = hugin_start(train, &["v", "r"], "delta_r", &HuginParams::default())?;
         Ok(h.steering_params()?.to_vec())
     };
     let ee = || -> Result<Vec<f64>> {
         let p = EeParams::default();
-        if let NamedModel::Dof(m) = model {
-            let (v, _) =
-                dof_equation_error(train, m.model.axis.velocity_name(), "tau", p.half_window)?;
+        if let Some(axis) = model.dof_axis() {
+            let (v, _) = dof_equation_error(train, axis.velocity_name(), "tau", p.half_window)?;
             return Ok(v.to_vec());
         }
         Ok(equation_error(model.as_model(), train, &p)?.params)
