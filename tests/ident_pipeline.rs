@@ -197,7 +197,7 @@ fn diving_by_name_with_validation_data() {
 
 #[test]
 fn errors_a_user_sees() {
-    // A required column missing, named.
+    // A required column missing, named (the yaw rate, or the heading it integrates to).
     let e = parse_csv(
         "t,v,delta_r\n0,0,0\n0.1,0,0.1\n",
         "log.csv",
@@ -207,7 +207,7 @@ fn errors_a_user_sees() {
     let err = identify(&[e], None, &IdentOptions::default()).unwrap_err();
     assert_eq!(
         err.to_string(),
-        "model `steering` needs column `r`, which the data does not have"
+        "model `steering` needs column `r or psi`, which the data does not have"
     );
     // Too few samples for the parameters.
     // Four samples of v and r: 8 measurements for 6 parameters and 2 initial states.

@@ -376,7 +376,9 @@ impl NamedModel {
     }
 
     /// [`NamedModel::by_name`], or the vehicle file model when `vehicle` is given (the name
-    /// is then only its label).
+    /// is then only its label). A vehicle with the default outputs
+    /// ([`crate::vehicle_model::DEFAULT_OUTPUTS`]) measures those of them that `data` has, so
+    /// that, as for the models by name, a heading without a yaw rate is the yaw output.
     pub fn resolve(
         name: &str,
         vehicle: Option<&VehicleFile>,
@@ -384,7 +386,20 @@ impl NamedModel {
         u0: Option<f64>,
     ) -> Result<NamedModel> {
         match vehicle {
-            Some(v) => Ok(NamedModel::Vehicle(Box::new(v.clone()))),
+            Some(v) => {
+                let mut v = v.clone();
+                let defaults = crate::vehicle_model::DEFAULT_OUTPUTS;
+                if v.model.outputs() == defaults {
+                    let present: Vec<&str> = defaults
+                        .into_iter()
+                        .filter(|c| data.iter().any(|e| e.valid_count(c) > 0))
+                        .collect();
+                    if !present.is_empty() && present.len() < defaults.len() {
+                        v.model = v.model.with_outputs(&present)?;
+                    }
+                }
+                Ok(NamedModel::Vehicle(Box::new(v)))
+            }
             None => NamedModel::by_name(name, data, u0),
         }
     }
