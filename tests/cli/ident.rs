@@ -167,3 +167,157 @@ fn diagnose_writes_the_report_and_the_plot() {
         &svg[..50]
     );
 }
+
+#[path = "../support/yaw.rs"]
+mod yaw;
+
+/// A compass log (`t, heading, tau`: heading in degrees, wrapped to (-180, 180], no yaw
+/// rate) of the yaw degree of freedom of `tests/support/yaw.rs` (independent RK4, heading
+/// noise 0.5 deg), as a user would pass it: `auv ident log.csv --model dof:yaw --rename
+/// heading=psi --unit psi=deg`. The fit recovers `m`, `d1`, `d2` within 1.5 % (the library
+/// test `ident_heading_only` states why), its report fits the heading only, and `auv
+/// diagnose` runs on the same log, fits the heading and names no effect.
+#[test]
+fn heading_only_log_fits_dof_yaw_and_diagnoses() {
+    use auv_ident::test_models::SplitMix64;
+    let dir = tempfile::tempdir().unwrap();
+    let run = yaw::simulate(3000, 41);
+    let mut rng = SplitMix64::new(900);
+    let psi = run.psi_measured(&mut rng);
+    let mut csv = String::from("t,heading,tau\n");
+    for k in 0..run.t.len() {
+        csv.push_str(&format!(
+            "{:.4},{:.4},{}\n",
+            run.t[k],
+            psi[k].to_degrees(),
+            run.tau[k]
+        ));
+    }
+    std::fs::write(dir.path().join("log.csv"), &csv).unwrap();
+    let flags = ["--rename", "heading=psi", "--unit", "psi=deg"];
+    let mut args = vec!["ident", "log.csv", "--model", "dof:yaw", "--json", "rep.json"];
+    args.extend(flags);
+    let o = run_in(dir.path(), &args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rep = json(&dir.path().join("rep.json"));
+    for (name, truth) in &yaw::TRUTH[..3] {
+        let est = rep["params"][name].as_f64().unwrap();
+        assert!(((est - truth) / truth).abs() < 0.015, "{name} = {est}, truth {truth}");
+    }
+    let fits = rep["fit_percent"].as_object().unwrap();
+    assert_eq!(fits.keys().collect::<Vec<_>>(), ["psi"]);
+    assert!(fits["psi"].as_f64().unwrap() > 95.0, "{rep}");
+
+    let mut args = vec!["diagnose", "log.csv", "--model", "dof:yaw", "--json", "d.json"];
+    args.extend(flags);
+    let o = run_in(dir.path(), &args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let d = json(&dir.path().join("d.json"));
+    assert!(d["nominal"]["fit_percent"]["psi"].as_f64().unwrap() > 95.0, "{d}");
+    assert_eq!(d["findings"].as_array().unwrap().len(), 0, "{d}");
+
+    // Neither the rate nor the heading: an input error (exit 2) naming both.
+    std::fs::write(
+        dir.path().join("tau.csv"),
+        "t,tau\n0,0\n0.1,1\n0.2,1\n0.3,0\n",
+    )
+    .unwrap();
+    let o = run_in(dir.path(), &["ident", "tau.csv", "--model", "dof:yaw"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("needs column `r or psi`"), "{}", stderr(&o));
+}
+
+/// The wrench-commanded Matsya (`vehicles/matsya2_wrench.toml`) through the three commands:
+/// `auv run` of its shipped scenario (loops on the heave force and yaw moment, an open-loop
+/// surge force) reaches its set-points; a scenario replaying a logged wrench (`[input_csv]`
+/// with columns `X` and `N`) drives it; `auv ident` of its yaw damping from the run's log,
+/// starting from 1.5 times the file's `N_r`, returns the file's -1.02 N m s; and `auv
+/// diagnose --model` with the same start runs its nominal fit.
+#[test]
+fn wrench_commanded_vehicle_runs_identifies_and_diagnoses() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = root().join("scenarios/matsya2_wrench_depth_heading.toml");
+    let o = run_in(
+        dir.path(),
+        &["run", scenario.to_str().unwrap(), "-o", "w.csv"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let t = common::Table::read(&dir.path().join("w.csv"));
+    for c in ["X", "Y", "Z", "M", "N", "X_actual", "N_actual", "z_ref", "psi_ref"] {
+        assert!(t.names.iter().any(|n| n == c), "no column {c}: {:?}", t.names);
+    }
+    assert!(!t.names.iter().any(|n| n == "K"), "{:?}", t.names);
+    // Depth held at 1 m, heading at 90 deg, and the surge force moves the vehicle ahead.
+    assert!((t.at("z", 48.0) - 1.0).abs() < 0.05, "z {}", t.at("z", 48.0));
+    assert!((t.at("psi", 48.0).to_degrees() - 90.0).abs() < 3.0);
+    assert!(t.last("u") > 0.2, "u {}", t.last("u"));
+    // The heading loop's moment stays within the axis limit of the file.
+    assert!(t.col("N_actual").iter().all(|n| n.abs() <= 4.14 + 1e-12));
+
+    // A logged wrench replayed: X = 8 N from 1 s, N = 1 N m from 2 s.
+    std::fs::write(
+        dir.path().join("log.csv"),
+        "t,X,N\n0,0,0\n1,8,0\n2,8,1\n",
+    )
+    .unwrap();
+    std::fs::write(
+        dir.path().join("replay.toml"),
+        "name = \"replay\"\nvehicle = \"matsya2_wrench\"\nduration_secs = 10.0\n\
+         [integrator]\nmethod = \"rk4\"\nstep_secs = 0.01\n[output]\nrate_hz = 20.0\n\
+         [input_csv]\nfile = \"log.csv\"\n",
+    )
+    .unwrap();
+    let o = run_in(dir.path(), &["run", "replay.toml", "-o", "replay.csv"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r = common::Table::read(&dir.path().join("replay.csv"));
+    // First-order lag of 0.05 s: 8 (1 - exp(-0.5 / 0.05)) half a second after the step.
+    let lagged = 8.0 * (1.0 - (-10.0f64).exp());
+    assert!((r.at("X_actual", 1.5) - lagged).abs() < 1e-6, "{}", r.at("X_actual", 1.5));
+    assert_eq!(r.at("X", 0.5), 0.0);
+    assert!(r.last("r") > 0.0 && r.last("u") > 0.1);
+
+    // Identification and diagnosis from the scenario's log, starting from N_r 50 % too large.
+    let file = std::fs::read_to_string(root().join("vehicles/matsya2_wrench.toml")).unwrap();
+    assert!(file.contains("N_r = -1.02 "));
+    std::fs::write(
+        dir.path().join("start.toml"),
+        file.replace("N_r = -1.02 ", "N_r = -1.53 "),
+    )
+    .unwrap();
+    let o = run_in(
+        dir.path(),
+        &[
+            "ident",
+            "w.csv",
+            "--model",
+            "start.toml",
+            "--param",
+            "damping.linear.N_r",
+            "--json",
+            "rep.json",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rep = json(&dir.path().join("rep.json"));
+    let n_r = rep["params"]["damping.linear.N_r"].as_f64().unwrap();
+    assert!((n_r + 1.02).abs() < 1e-3, "N_r {n_r}");
+    let o = run_in(
+        dir.path(),
+        &[
+            "diagnose",
+            "w.csv",
+            "--model",
+            "start.toml",
+            "--param",
+            "damping.linear.N_r",
+            "--effects",
+            "actuator_delay",
+            "--json",
+            "d.json",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let d = json(&dir.path().join("d.json"));
+    let n_r = d["nominal"]["params"]["damping.linear.N_r"].as_f64().unwrap();
+    assert!((n_r + 1.02).abs() < 1e-2, "nominal N_r {n_r}: {d}");
+}
