@@ -462,6 +462,7 @@ impl HandGeneral {
                         fi.time_constant_s,
                     )
                 }
+                Actuator::Wrench(_) => unreachable!("REMUS 100 has thrusters and fins only"),
             };
             let mo = cross(pos, force);
             for j in 0..3 {

@@ -109,7 +109,8 @@ fn right_hand_side_equals_the_thruster_vehicle() {
         for (j, v) in n.iter().enumerate() {
             x[idx::ACT + j] = *v;
         }
-        let cmd = SVector::<f64, 8>::from_fn(|j, _| if j < 6 { rng.uniform(-50.0, 50.0) } else { 0.0 });
+        let cmd =
+            SVector::<f64, 8>::from_fn(|j, _| if j < 6 { rng.uniform(-50.0, 50.0) } else { 0.0 });
         let tau = allocated_thrust(&thr_file, &n);
         let mut u = SVector::<f64, 8>::zeros();
         u.as_mut_slice()[..6].copy_from_slice(&tau);
@@ -120,7 +121,12 @@ fn right_hand_side_equals_the_thruster_vehicle() {
         let a = thr.f(&x, &cmd);
         let b = wr.f(&xw, &u);
         for i in 0..12 {
-            assert!(close(a[i], b[i], 1e-12), "state {k}, rate {i}: {} vs {}", a[i], b[i]);
+            assert!(
+                close(a[i], b[i], 1e-12),
+                "state {k}, rate {i}: {} vs {}",
+                a[i],
+                b[i]
+            );
         }
         for j in 0..6 {
             assert_eq!(b[idx::ACT + j], 0.0, "unused wrench state moves");
@@ -145,9 +151,15 @@ fn trajectory_equals_the_thruster_vehicle() {
         let mut integ = Rk4::rk4(0.0125, &x0);
         let mut x = x0;
         let mut out = Vec::new();
-        simulate(sys, &mut integ, 0.0, &mut x, &mut ConstantInput(u), &times, |_, _, x, _| {
-            out.push(*x)
-        })
+        simulate(
+            sys,
+            &mut integ,
+            0.0,
+            &mut x,
+            &mut ConstantInput(u),
+            &times,
+            |_, _, x, _| out.push(*x),
+        )
         .unwrap();
         assert_eq!(integ.stats().steps_accepted, 1200);
         out
@@ -209,11 +221,19 @@ fn lag_and_saturation_of_a_wrench_axis() {
     let times: Vec<f64> = (0..=10).map(|k| k as f64 * 0.1).collect();
     let mut integ = Rk4::rk4(1e-3, &x0);
     let mut x = x0;
-    simulate(&v, &mut integ, 0.0, &mut x, &mut ConstantInput(u), &times, |_, t, x, _| {
-        let lag = 1.0 - (-t / 0.2).exp();
-        assert!((x[idx::ACT] - 10.0 * lag).abs() < 1e-10, "X at {t}");
-        assert!((x[idx::ACT + 1] - 16.0 * lag).abs() < 1e-10, "Z at {t}");
-    })
+    simulate(
+        &v,
+        &mut integ,
+        0.0,
+        &mut x,
+        &mut ConstantInput(u),
+        &times,
+        |_, t, x, _| {
+            let lag = 1.0 - (-t / 0.2).exp();
+            assert!((x[idx::ACT] - 10.0 * lag).abs() < 1e-10, "X at {t}");
+            assert!((x[idx::ACT + 1] - 16.0 * lag).abs() < 1e-10, "Z at {t}");
+        },
+    )
     .unwrap();
     // The acting force drives the vehicle: after 1 s it moves ahead and down.
     assert!(x[idx::U] > 0.1 && x[idx::W] > 0.1);
@@ -238,7 +258,11 @@ fn inputs_table_parses_checks_and_round_trips() {
     .unwrap();
     let without_thrusters = base.split("[[thrusters]]").next().unwrap().to_string();
     let build = |extra: &str, keep_thrusters: bool| -> Result<Vehicle, String> {
-        let head = if keep_thrusters { &base } else { &without_thrusters };
+        let head = if keep_thrusters {
+            &base
+        } else {
+            &without_thrusters
+        };
         let p: VehicleParams =
             toml::from_str(&format!("{head}\n{extra}")).map_err(|e| e.message().to_string())?;
         Vehicle::new(&p).map_err(|e| e.to_string())
@@ -247,10 +271,14 @@ fn inputs_table_parses_checks_and_round_trips() {
     assert!(build("[inputs]\nkind = \"wrench\"\n", false).is_ok());
     assert!(build("[inputs]\nkind = \"actuators\"\n", true).is_ok());
     assert!(
-        err("[inputs]\nkind = \"wrench\"\n", true).starts_with("inputs.kind: a wrench-commanded vehicle")
+        err("[inputs]\nkind = \"wrench\"\n", true)
+            .starts_with("inputs.kind: a wrench-commanded vehicle")
     );
     assert_eq!(
-        err("[inputs]\nkind = \"wrench\"\naxes = [\"X\", \"N\", \"X\"]\n", false),
+        err(
+            "[inputs]\nkind = \"wrench\"\naxes = [\"X\", \"N\", \"X\"]\n",
+            false
+        ),
         "inputs.axes: lists an axis twice"
     );
     assert_eq!(
@@ -261,7 +289,10 @@ fn inputs_table_parses_checks_and_round_trips() {
         "inputs.time_constant_s.N: sets an axis that inputs.axes does not list"
     );
     assert_eq!(
-        err("[inputs]\nkind = \"wrench\"\ntime_constant_s = -0.1\n", false),
+        err(
+            "[inputs]\nkind = \"wrench\"\ntime_constant_s = -0.1\n",
+            false
+        ),
         "inputs.time_constant_s.X = -0.1 is invalid: expected > 0"
     );
     assert_eq!(
@@ -272,7 +303,12 @@ fn inputs_table_parses_checks_and_round_trips() {
         err("[inputs]\ntime_constant_s = 0.1\n", true)
             .starts_with("inputs.time_constant_s: is a setting of a wrench-commanded vehicle")
     );
-    assert!(err("[inputs]\nkind = \"wrench\"\nlimit = { Q = 1.0 }\n", false).contains("unknown field `Q`"));
+    assert!(
+        err("[inputs]\nkind = \"wrench\"\nlimit = { Q = 1.0 }\n", false)
+            .contains("unknown field `Q`")
+    );
     assert!(err("[inputs]\nkind = \"torque\"\n", false).contains("unknown variant `torque`"));
-    assert!(err("[inputs]\nkind = \"wrench\"\naxes = [\"R\"]\n", false).contains("unknown variant `R`"));
+    assert!(
+        err("[inputs]\nkind = \"wrench\"\naxes = [\"R\"]\n", false).contains("unknown variant `R`")
+    );
 }

@@ -28,7 +28,7 @@ use auv_ident::diagnose::{DiagnoseOptions, diagnose};
 use auv_ident::identify::{IdentOptions, Identification, identify};
 use auv_ident::models::NamedModel;
 use auv_ident::test_models::SplitMix64;
-use yaw::{SIGMA_PSI, SIGMA_R, TRUTH};
+use yaw::{SIGMA_PSI, TRUTH};
 
 /// Three runs of 300 s (different manoeuvres), measured with the given channels.
 fn data(rate: bool, heading: bool) -> Vec<Experiment> {
@@ -86,7 +86,10 @@ fn errors(id: &Identification) -> Vec<(&'static str, f64, f64, f64)> {
 /// that is biased by its start or stops early fails it.
 fn assert_recovered(label: &str, id: &Identification) {
     for (n, est, se, rel) in errors(id) {
-        assert!(se.is_finite() && se > 0.0, "{label}: {n} has no standard error");
+        assert!(
+            se.is_finite() && se > 0.0,
+            "{label}: {n} has no standard error"
+        );
         let truth = TRUTH.iter().find(|(t, _)| *t == n).unwrap().1;
         assert!(
             (est - truth).abs() < 4.0 * se,
@@ -95,7 +98,10 @@ fn assert_recovered(label: &str, id: &Identification) {
         if n == "g" {
             assert!(est.abs() < 0.02, "{label}: g = {est}");
         } else {
-            assert!(rel.abs() < 0.015, "{label}: {n} = {est}, truth {truth} ({rel:+.4})");
+            assert!(
+                rel.abs() < 0.015,
+                "{label}: {n} = {est}, truth {truth} ({rel:+.4})"
+            );
         }
     }
 }
@@ -121,8 +127,7 @@ fn heading_only_fit_recovers_the_parameters_of_the_rate_fit() {
     // whole history of the rate's error. That holds for data whose only disturbance is
     // sensor noise; an unmodelled moment makes the heading residual a random walk, and
     // its standard errors optimistic.)
-    for ((n, _, se_r, _), (_, _, se_h, _)) in errors(&with_rate).iter().zip(errors(&heading_only))
-    {
+    for ((n, _, se_r, _), (_, _, se_h, _)) in errors(&with_rate).iter().zip(errors(&heading_only)) {
         assert!(
             se_h <= *se_r,
             "{n}: standard error {se_h} (heading) against {se_r} (rate)"
@@ -193,8 +198,6 @@ fn diagnosis_runs_on_heading_only_data() {
     );
     let fit = *diag.report.nominal.fit_percent.get("psi").unwrap();
     assert!(fit > 95.0, "nominal held-out heading fit {fit} %");
-    // The rate noise is not used here; it documents the other fit's data.
-    assert!(SIGMA_R > 0.0);
 }
 
 /// `steering` from sway velocity and heading, without the yaw rate: the lumped coefficients

@@ -118,7 +118,10 @@ fn ident_recovers_damping_from_wrench_commanded_data() {
         let est = id.oe.param(p).unwrap();
         let se = id.oe.std_error(p).unwrap();
         println!("{p} = {est:.5} +- {se:.2e} (truth {want})");
-        assert!(((est - want) / want).abs() < 0.03, "{p} = {est}, truth {want}");
+        assert!(
+            ((est - want) / want).abs() < 0.03,
+            "{p} = {est}, truth {want}"
+        );
         assert!((est - want).abs() < 4.0 * se, "{p} = {est} +- {se}");
     }
 }

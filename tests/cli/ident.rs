@@ -195,25 +195,35 @@ fn heading_only_log_fits_dof_yaw_and_diagnoses() {
     }
     std::fs::write(dir.path().join("log.csv"), &csv).unwrap();
     let flags = ["--rename", "heading=psi", "--unit", "psi=deg"];
-    let mut args = vec!["ident", "log.csv", "--model", "dof:yaw", "--json", "rep.json"];
+    let mut args = vec![
+        "ident", "log.csv", "--model", "dof:yaw", "--json", "rep.json",
+    ];
     args.extend(flags);
     let o = run_in(dir.path(), &args);
     assert!(o.status.success(), "{}", stderr(&o));
     let rep = json(&dir.path().join("rep.json"));
     for (name, truth) in &yaw::TRUTH[..3] {
         let est = rep["params"][name].as_f64().unwrap();
-        assert!(((est - truth) / truth).abs() < 0.015, "{name} = {est}, truth {truth}");
+        assert!(
+            ((est - truth) / truth).abs() < 0.015,
+            "{name} = {est}, truth {truth}"
+        );
     }
     let fits = rep["fit_percent"].as_object().unwrap();
     assert_eq!(fits.keys().collect::<Vec<_>>(), ["psi"]);
     assert!(fits["psi"].as_f64().unwrap() > 95.0, "{rep}");
 
-    let mut args = vec!["diagnose", "log.csv", "--model", "dof:yaw", "--json", "d.json"];
+    let mut args = vec![
+        "diagnose", "log.csv", "--model", "dof:yaw", "--json", "d.json",
+    ];
     args.extend(flags);
     let o = run_in(dir.path(), &args);
     assert!(o.status.success(), "{}", stderr(&o));
     let d = json(&dir.path().join("d.json"));
-    assert!(d["nominal"]["fit_percent"]["psi"].as_f64().unwrap() > 95.0, "{d}");
+    assert!(
+        d["nominal"]["fit_percent"]["psi"].as_f64().unwrap() > 95.0,
+        "{d}"
+    );
     assert_eq!(d["findings"].as_array().unwrap().len(), 0, "{d}");
 
     // Neither the rate nor the heading: an input error (exit 2) naming both.
@@ -224,7 +234,11 @@ fn heading_only_log_fits_dof_yaw_and_diagnoses() {
     .unwrap();
     let o = run_in(dir.path(), &["ident", "tau.csv", "--model", "dof:yaw"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains("needs column `r or psi`"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("needs column `r or psi`"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 /// The wrench-commanded Matsya (`vehicles/matsya2_wrench.toml`) through the three commands:
@@ -243,23 +257,29 @@ fn wrench_commanded_vehicle_runs_identifies_and_diagnoses() {
     );
     assert!(o.status.success(), "{}", stderr(&o));
     let t = common::Table::read(&dir.path().join("w.csv"));
-    for c in ["X", "Y", "Z", "M", "N", "X_actual", "N_actual", "z_ref", "psi_ref"] {
-        assert!(t.names.iter().any(|n| n == c), "no column {c}: {:?}", t.names);
+    for c in [
+        "X", "Y", "Z", "M", "N", "X_actual", "N_actual", "z_ref", "psi_ref",
+    ] {
+        assert!(
+            t.names.iter().any(|n| n == c),
+            "no column {c}: {:?}",
+            t.names
+        );
     }
     assert!(!t.names.iter().any(|n| n == "K"), "{:?}", t.names);
     // Depth held at 1 m, heading at 90 deg, and the surge force moves the vehicle ahead.
-    assert!((t.at("z", 48.0) - 1.0).abs() < 0.05, "z {}", t.at("z", 48.0));
+    assert!(
+        (t.at("z", 48.0) - 1.0).abs() < 0.05,
+        "z {}",
+        t.at("z", 48.0)
+    );
     assert!((t.at("psi", 48.0).to_degrees() - 90.0).abs() < 3.0);
     assert!(t.last("u") > 0.2, "u {}", t.last("u"));
     // The heading loop's moment stays within the axis limit of the file.
     assert!(t.col("N_actual").iter().all(|n| n.abs() <= 4.14 + 1e-12));
 
     // A logged wrench replayed: X = 8 N from 1 s, N = 1 N m from 2 s.
-    std::fs::write(
-        dir.path().join("log.csv"),
-        "t,X,N\n0,0,0\n1,8,0\n2,8,1\n",
-    )
-    .unwrap();
+    std::fs::write(dir.path().join("log.csv"), "t,X,N\n0,0,0\n1,8,0\n2,8,1\n").unwrap();
     std::fs::write(
         dir.path().join("replay.toml"),
         "name = \"replay\"\nvehicle = \"matsya2_wrench\"\nduration_secs = 10.0\n\
@@ -272,7 +292,11 @@ fn wrench_commanded_vehicle_runs_identifies_and_diagnoses() {
     let r = common::Table::read(&dir.path().join("replay.csv"));
     // First-order lag of 0.05 s: 8 (1 - exp(-0.5 / 0.05)) half a second after the step.
     let lagged = 8.0 * (1.0 - (-10.0f64).exp());
-    assert!((r.at("X_actual", 1.5) - lagged).abs() < 1e-6, "{}", r.at("X_actual", 1.5));
+    assert!(
+        (r.at("X_actual", 1.5) - lagged).abs() < 1e-6,
+        "{}",
+        r.at("X_actual", 1.5)
+    );
     assert_eq!(r.at("X", 0.5), 0.0);
     assert!(r.last("r") > 0.0 && r.last("u") > 0.1);
 
@@ -318,6 +342,8 @@ fn wrench_commanded_vehicle_runs_identifies_and_diagnoses() {
     );
     assert!(o.status.success(), "{}", stderr(&o));
     let d = json(&dir.path().join("d.json"));
-    let n_r = d["nominal"]["params"]["damping.linear.N_r"].as_f64().unwrap();
+    let n_r = d["nominal"]["params"]["damping.linear.N_r"]
+        .as_f64()
+        .unwrap();
     assert!((n_r + 1.02).abs() < 1e-2, "nominal N_r {n_r}: {d}");
 }

@@ -86,6 +86,9 @@ impl Run {
 
     /// The measured yaw rate, with noise `SIGMA_R`.
     pub fn r_measured(&self, rng: &mut SplitMix64) -> Vec<f64> {
-        self.r.iter().map(|r| r + SIGMA_R * rng.gaussian()).collect()
+        self.r
+            .iter()
+            .map(|r| r + SIGMA_R * rng.gaussian())
+            .collect()
     }
 }

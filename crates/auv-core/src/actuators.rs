@@ -665,15 +665,25 @@ mod tests {
         }
     }
 
+    fn wrench(axis: usize, time_constant_s: Option<f64>, limit: f64) -> Actuator {
+        Actuator::Wrench(WrenchAxis {
+            axis,
+            time_constant_s,
+            limit,
+        })
+    }
+
     /// The per-kind terms the vehicle evaluates give the sum of [`Actuator::force`] over the
     /// actuators: with and without moment arms and full fin columns, mixed advance speeds,
-    /// fins before thrusters in the input order, forward and reverse shaft speeds.
+    /// fins before thrusters in the input order, forward and reverse shaft speeds; wrench axes
+    /// lagged, direct and saturated (the command passed as the state, as
+    /// [`Actuator::force`] takes it).
     #[test]
     fn terms_match_per_actuator_forces() {
         let s2 = 0.5_f64.sqrt();
         let mut off_axis = fin([0.0, s2, s2]);
         off_axis.position_m = [-0.7, 0.1, -0.05];
-        let sets: [&[Actuator]; 4] = [
+        let sets: [&[Actuator]; 5] = [
             // On-axis propeller and fins on the x axis (the compact paths).
             &[
                 Actuator::Thruster(thruster(
@@ -704,6 +714,11 @@ mod tests {
                 AdvanceSpeed::AxialRelative,
             ))],
             &[],
+            &[
+                wrench(0, Some(0.1), f64::INFINITY),
+                wrench(5, None, 2.0),
+                wrench(2, None, f64::INFINITY),
+            ],
         ];
         let nu_r = [1.5, -0.2, 0.1, 0.05, -0.03, 0.08];
         let nu = [1.6, -0.1, 0.1, 0.05, -0.03, 0.08];
@@ -716,6 +731,7 @@ mod tests {
                     a[i] = match act {
                         Actuator::Thruster(_) => sign * (20.0 + i as f64),
                         Actuator::Fin(_) => sign * 0.1 * (1.0 + i as f64),
+                        Actuator::Wrench(_) => sign * 3.0 * (1.0 + i as f64),
                     };
                 }
                 let ur2 = nu_r[0] * nu_r[0] + nu_r[1] * nu_r[1] + nu_r[2] * nu_r[2];
@@ -725,7 +741,10 @@ mod tests {
                     ur: ur2.sqrt(),
                     ug: ug2.sqrt(),
                 };
-                let got = terms.force(&a, &nu_r, &sp);
+                let mut got = terms.force(&a, &nu_r, &sp);
+                let any_wrench = acts.iter().any(|a| matches!(a, Actuator::Wrench(_)));
+                assert_eq!(terms.has_wrench(), any_wrench);
+                terms.add_wrench(&mut got, &a, &a);
                 let mut want = [0.0; 6];
                 for (i, act) in acts.iter().enumerate() {
                     let f = act.force(a[i], &nu_r, &nu, rho);
@@ -743,6 +762,23 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// A wrench axis: lagged to its saturated command, or direct with a state that stays; its
+    /// allocation column is the unit vector of its axis; the acting value of a direct axis is
+    /// its saturated command.
+    #[test]
+    fn wrench_axis_state_and_column() {
+        let lagged = wrench(1, Some(0.5), 4.0);
+        assert_eq!(lagged.state_rate(1.0, 10.0), (4.0 - 1.0) / 0.5);
+        assert_eq!(lagged.acting(1.0, 10.0), 1.0);
+        assert_eq!(lagged.allocation_column(), [0.0, 1.0, 0.0, 0.0, 0.0, 0.0]);
+        let direct = wrench(4, None, 4.0);
+        assert!(direct.is_direct() && !lagged.is_direct());
+        assert_eq!(direct.state_rate(1.0, 10.0), 0.0);
+        assert_eq!(direct.acting(1.0, -10.0), -4.0);
+        let f = direct.force(-10.0, &[0.0; 6], &[0.0; 6], 1000.0);
+        assert_eq!(f, [0.0, 0.0, 0.0, 0.0, -4.0, 0.0]);
     }
 
     /// Lag, saturation and rate limit of the state equation.

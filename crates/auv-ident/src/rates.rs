@@ -51,7 +51,11 @@ pub fn half_window(t: &[f64]) -> usize {
     let mid = dt.len() / 2;
     let (_, m, _) = dt.select_nth_unstable_by(mid, f64::total_cmp);
     let h = (0.5 * WINDOW_SECS / *m).round();
-    if h.is_finite() { (h as usize).max(3) } else { 3 }
+    if h.is_finite() {
+        (h as usize).max(3)
+    } else {
+        3
+    }
 }
 
 /// The slope of `(t, y)` at its first valid sample (units of `y` per second): the derivative
@@ -128,7 +132,10 @@ mod tests {
     fn start_slope_of_a_quadratic() {
         let t: Vec<f64> = (0..40).map(|k| 3.0 + 0.1 * k as f64).collect();
         assert_eq!(half_window(&t), 5);
-        let mut y: Vec<f64> = t.iter().map(|t| 0.2 + 0.4 * (t - 3.0) - 0.3 * (t - 3.0).powi(2)).collect();
+        let mut y: Vec<f64> = t
+            .iter()
+            .map(|t| 0.2 + 0.4 * (t - 3.0) - 0.3 * (t - 3.0).powi(2))
+            .collect();
         y[0] = f64::NAN;
         // First valid sample at t = 3.1: slope 0.4 - 0.6 * 0.1.
         let s = start_slope(&t, &y).unwrap();

@@ -530,12 +530,14 @@ fn wrench_actuators(
             }
         }
     }
-    let one = |set: &Option<PerAxis>, a: super::params::WrenchAxisName, field: &'static str| {
-        match set.as_ref().and_then(|s| s.get(a)) {
+    let one =
+        |set: &Option<PerAxis>, a: super::params::WrenchAxisName, field: &'static str| match set
+            .as_ref()
+            .and_then(|s| s.get(a))
+        {
             Some(v) => positive(field, v).map(Some),
             None => Ok(None),
-        }
-    };
+        };
     axes.iter()
         .map(|&a| {
             let i = a.index();

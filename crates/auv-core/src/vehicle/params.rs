@@ -126,8 +126,11 @@ impl InputsParams {
 
     /// The commanded axes, in input order, when the vehicle is wrench-commanded.
     pub fn wrench_axes(&self) -> Option<Vec<WrenchAxisName>> {
-        (self.kind == InputKind::Wrench)
-            .then(|| self.axes.clone().unwrap_or_else(|| WrenchAxisName::ALL.to_vec()))
+        (self.kind == InputKind::Wrench).then(|| {
+            self.axes
+                .clone()
+                .unwrap_or_else(|| WrenchAxisName::ALL.to_vec())
+        })
     }
 }
 

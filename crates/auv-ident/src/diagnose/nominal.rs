@@ -47,9 +47,9 @@ impl DynamicOutputs {
         let dof_pose = model.dof_axis().and_then(|a| a.pose_name());
         let integral = |n: &str| INTEGRAL_STATES.contains(&n) || dof_pose == Some(n);
         let only_measurement = |n: &str| {
-            states.iter().any(|r| {
-                crate::rates::pose_of_rate(&states, r) == Some(n) && !all.contains(r)
-            })
+            states
+                .iter()
+                .any(|r| crate::rates::pose_of_rate(&states, r) == Some(n) && !all.contains(r))
         };
         let keep: Vec<usize> = (0..all.len())
             .filter(|&c| !integral(&all[c]) || only_measurement(&all[c]))
