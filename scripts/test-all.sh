@@ -9,8 +9,11 @@ export CARGO_TERM_COLOR="${CARGO_TERM_COLOR:-never}"
 cargo test --workspace --release --lib --bins --tests --examples
 cargo test --workspace --release --doc
 
-# Python: a virtual environment that installs the package the way a user would.
+# Python: a virtual environment with the wheel installed the way a notebook user installs it
+# (built by maturin, installed by pip without cargo on the PATH), and the tests run on that
+# PATH too: the package needs no Rust toolchain.
 if [ -d crates/auv-py/python ] && [ -f crates/auv-py/pyproject.toml ]; then
   scripts/python-env.sh
-  AUV_BIN="$PWD/target/release/auv" .venv/bin/python -m pytest -q tests/python
+  AUV_BIN="$PWD/target/release/auv" PATH="$(cat .venv/.auv-path-without-rust)" \
+    .venv/bin/python -m pytest -q tests/python
 fi

@@ -138,14 +138,6 @@ fn report_json_has_the_formats_keys_and_renders() {
     ] {
         assert!(text.contains(needle), "{needle} missing from\n{text}");
     }
-    // SVG: one panel per fitted channel, three series each.
-    let svg = d.plot_svg();
-    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
-    assert!(
-        svg.matches("<polyline").count() >= 4,
-        "two channels, nominal and extended"
-    );
-    assert!(svg.contains("steering + control_offset"));
 }
 
 #[test]

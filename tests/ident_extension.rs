@@ -1,14 +1,13 @@
 //! A model extension on top of output error (the shape `diagnose` builds effects in): a
 //! wrapper adds a parameter and a term to the steering model. On data with a hidden rudder
 //! offset the nominal model's residuals fail the whiteness test and its held-out fit is
-//! worse; the extended model finds the offset and its residuals are white again. Also the
-//! SVG plot of measured against simulated.
+//! worse; the extended model finds the offset and its residuals are white again. (The plots
+//! are drawn by the CLI: tests/cli/ident.rs.)
 
 use auv_core::Real;
 use auv_ident::model::{Equations, OeModel, ParamSpec};
 use auv_ident::models::NamedModel;
 use auv_ident::oe::{self, OeParams};
-use auv_ident::plot::{Panel, fit_svg};
 use auv_ident::sim;
 use auv_ident::test_models::{
     SplitMix64, jittered_times, noisy_experiment, random_steps, reference_steering, simulate_core,
@@ -144,29 +143,4 @@ fn extension_finds_a_hidden_rudder_offset() {
             n.fit_percent
         );
     }
-    // The plot of the extended model: one panel per channel plus the rudder.
-    let s = &ve.simulations[0];
-    let (v, r) = (s.output(0), s.output(1));
-    let svg = fit_svg(
-        "steering + rudder offset, held-out",
-        held.t(),
-        &[
-            Panel {
-                label: format!("v  fit {:.1}%", ve.channels[0].fit_percent),
-                measured: held.channel("v").unwrap(),
-                simulated: Some(&v),
-            },
-            Panel {
-                label: format!("r  fit {:.1}%", ve.channels[1].fit_percent),
-                measured: held.channel("r").unwrap(),
-                simulated: Some(&r),
-            },
-            Panel {
-                label: "delta_r [rad]".into(),
-                measured: held.channel("delta_r").unwrap(),
-                simulated: None,
-            },
-        ],
-    );
-    assert_eq!(svg.matches("<path").count(), 5);
 }

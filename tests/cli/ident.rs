@@ -142,7 +142,7 @@ fn diagnose_writes_the_report_and_the_plot() {
     let o = run_in(
         dir.path(),
         &[
-            "diagnose", "z.csv", "--model", "steering", "--json", "d.json", "--plot", "d.svg",
+            "diagnose", "z.csv", "--model", "steering", "--json", "d.json", "--plot", "d.png",
         ],
     );
     assert!(o.status.success(), "{}", stderr(&o));
@@ -160,10 +160,120 @@ fn diagnose_writes_the_report_and_the_plot() {
             "{f}"
         );
     }
-    let svg = std::fs::read_to_string(dir.path().join("d.svg")).unwrap();
-    assert!(
-        svg.starts_with("<svg") || svg.starts_with("<?xml"),
-        "{}",
-        &svg[..50]
+    // The plot, as PNG: the size of the layout (title, findings panel, per channel v and r a
+    // signal, residual and autocorrelation row, the rudder), nominal (red), extended (blue),
+    // measured (grey) and band (light grey) all drawn.
+    let findings = rep["findings"].as_array().unwrap().len();
+    let img = Png::read(&dir.path().join("d.png"));
+    let expected_height = 118 + if findings > 0 { 300 } else { 56 } + 2 * 364 + 184 + 10;
+    assert_eq!((img.width, img.height), (1400, expected_height));
+    for (name, rgb, least) in [
+        ("nominal red", [214, 39, 40], 2000),
+        ("extended blue", [31, 119, 180], 2000),
+        ("measured grey", [70, 70, 70], 500),
+        ("confidence band", [215, 215, 215], 10_000),
+    ] {
+        let n = img.count(rgb);
+        assert!(n >= least, "{name}: {n} pixels");
+    }
+    if findings > 0 {
+        // The first finding's gain bars (green).
+        assert!(img.count([44, 160, 44]) > 200);
+    }
+}
+
+/// A decoded RGB(A) PNG.
+struct Png {
+    width: u32,
+    height: u32,
+    rgb: Vec<[u8; 3]>,
+}
+
+impl Png {
+    /// Reads and decodes `path` (a well-formed PNG, or the test fails).
+    fn read(path: &Path) -> Png {
+        let bytes = std::fs::read(path).unwrap();
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "PNG signature");
+        let mut reader = png::Decoder::new(std::io::Cursor::new(bytes))
+            .read_info()
+            .unwrap();
+        let mut buf = vec![0; reader.output_buffer_size()];
+        let info = reader.next_frame(&mut buf).unwrap();
+        let step = match info.color_type {
+            png::ColorType::Rgb => 3,
+            png::ColorType::Rgba => 4,
+            c => panic!("colour type {c:?}"),
+        };
+        let rgb = buf[..info.buffer_size()]
+            .chunks(step)
+            .map(|p| [p[0], p[1], p[2]])
+            .collect();
+        Png {
+            width: info.width,
+            height: info.height,
+            rgb,
+        }
+    }
+
+    /// Pixels of exactly this colour.
+    fn count(&self, rgb: [u8; 3]) -> usize {
+        self.rgb.iter().filter(|p| **p == rgb).count()
+    }
+}
+
+/// `auv ident --plot` writes SVG or PNG by the file's extension: a well-formed SVG with every
+/// panel's labels and units, a PNG of the same layout; another extension is refused before
+/// any work (exit 2) and nothing is written.
+#[test]
+fn ident_plots_are_svg_or_png_by_extension() {
+    let dir = tempfile::tempdir().unwrap();
+    zigzag_csv(dir.path(), "5.0");
+    let o = run_in(
+        dir.path(),
+        &["ident", "z.csv", "--model", "steering", "--plot", "fit.jpg"],
     );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains(".svg or .png"), "{}", stderr(&o));
+    assert!(!dir.path().join("fit.jpg").exists());
+    let o = run_in(
+        dir.path(),
+        &["ident", "z.csv", "--model", "steering", "--plot", "fit.svg"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let svg = std::fs::read_to_string(dir.path().join("fit.svg")).unwrap();
+    // Steering fits v, r and psi: 118 px of header, three rows of 364 px, the rudder's 184,
+    // a margin of 10.
+    assert!(
+        svg.starts_with(r#"<svg width="1400" height="1404" viewBox="0 0 1400 1404""#),
+        "{}",
+        &svg[..120]
+    );
+    assert!(svg.trim_end().ends_with("</svg>"));
+    // Well formed as far as this test can tell without an XML parser: every text element
+    // closed, nothing left unescaped between tags.
+    assert_eq!(svg.matches("<text").count(), svg.matches("</text>").count());
+    for label in [
+        "v [m/s]",
+        "r [deg/s]",
+        "psi [deg]",
+        "residual [m/s]",
+        "residual [deg/s]",
+        "delta_r [deg]",
+        "t [s]",
+        "autocorrelation",
+        "v: held-out fit steering (identified)",
+        "r: residual autocorrelation (N = 150)",
+        "95% confidence band",
+    ] {
+        assert!(svg.contains(label), "{label} missing");
+    }
+    let o = run_in(
+        dir.path(),
+        &["ident", "z.csv", "--model", "steering", "--plot", "fit.PNG"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = Png::read(&dir.path().join("fit.PNG"));
+    assert_eq!((img.width, img.height), (1400, 1404));
+    assert!(img.count([31, 119, 180]) > 2000, "the simulated lines");
+    assert!(img.count([255, 255, 255]) < img.rgb.len(), "not blank");
 }

@@ -259,6 +259,10 @@ fn spec_error_in(
     csv_src: Option<&Source>,
     e: &SpecError,
 ) -> CliError {
+    let Some(e) = e.spec() else {
+        // Not an error of a field (the builders return none such).
+        return Diagnostic::new(&scenario_src.path, e.to_string()).into();
+    };
     {
         let src = match e.origin {
             Origin::Scenario => scenario_src,

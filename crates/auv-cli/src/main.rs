@@ -9,6 +9,7 @@ mod diag;
 mod interrupt;
 mod load;
 mod output;
+mod plot;
 mod shipped;
 
 use clap::Parser;

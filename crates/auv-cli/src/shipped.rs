@@ -2,7 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-include!(concat!(env!("OUT_DIR"), "/shipped_vehicles.rs"));
+pub use auv_vehicles::SHIPPED;
 
 /// A vehicle file found by name.
 pub struct Found {
@@ -42,13 +42,10 @@ pub fn find(name: &str) -> Option<Found> {
             return Some(Found { path: p, text });
         }
     }
-    SHIPPED
-        .iter()
-        .find(|(n, _)| *n == name)
-        .map(|(n, t)| Found {
-            path: PathBuf::from(format!("<shipped>/{n}.toml")),
-            text: t.to_string(),
-        })
+    auv_vehicles::get(name).map(|t| Found {
+        path: PathBuf::from(format!("<shipped>/{name}.toml")),
+        text: t.to_string(),
+    })
 }
 
 /// Names of all known vehicles: the embedded ones and any extra files on the search path.

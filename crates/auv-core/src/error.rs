@@ -194,6 +194,17 @@ pub enum Error {
         name: alloc::string::String,
     },
     // --- scenarios and sweeps (CLI helper) ---
+    /// A scenario, its vehicle file or its logged-input CSV cannot be built: the file, the
+    /// dotted path of the field and what is wrong (see [`crate::scenario::error`]).
+    #[cfg(feature = "alloc")]
+    #[error("{0}")]
+    Spec(alloc::boxed::Box<crate::scenario::error::Spec>),
+    /// A run's output callback asked to stop.
+    #[error("stopped at t = {t_secs} s")]
+    Stopped {
+        /// Time of the last sample written, s.
+        t_secs: f64,
+    },
     /// A state grew beyond any physical value (finite, but the simulation has diverged).
     #[error(
         "state {state} = {value:e} at t = {t_secs} s exceeds {bound:e} (the simulation diverged)"

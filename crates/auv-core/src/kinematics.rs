@@ -10,6 +10,14 @@
 
 use crate::real::Real;
 
+/// `a` wrapped to `(-pi, pi]`, rad: the one angle wrap of the crate (heading errors of the
+/// PID heading controller, the zig-zag's heading deviation).
+pub fn wrap_pi(a: f64) -> f64 {
+    use core::f64::consts::PI;
+    let w = a - 2.0 * PI * libm::round(a / (2.0 * PI));
+    if w <= -PI { w + 2.0 * PI } else { w }
+}
+
 /// A 3x3 matrix, row-major: `m[row][col]`.
 pub type Mat3<T> = [[T; 3]; 3];
 

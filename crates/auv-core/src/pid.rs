@@ -25,12 +25,7 @@
 use crate::error::Error;
 use serde::{Deserialize, Serialize};
 
-/// `a` wrapped to `(-pi, pi]`, rad.
-pub fn wrap_pi(a: f64) -> f64 {
-    use core::f64::consts::PI;
-    let w = a - 2.0 * PI * libm::round(a / (2.0 * PI));
-    if w <= -PI { w + 2.0 * PI } else { w }
-}
+pub use crate::kinematics::wrap_pi;
 
 /// How the integrator is kept from winding up while the output saturates.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]

@@ -29,7 +29,7 @@ pub use build::{IntegratorChoice, LoggedInputs, Scenario};
 pub use closed_loop::{Controller, FeedbackLoop};
 pub use columns::Columns;
 pub use dispersion::{Dispersion, Distribution};
-pub use error::{Origin, Problem, SpecError};
+pub use error::{Origin, Problem, Spec, SpecError};
 pub use metrics::{Metric, MetricKind, MetricState, Reference};
 pub use rng::RunRng;
 pub use run::{RunError, RunInfo};

@@ -45,14 +45,14 @@
 //!   fit for different reasons (a saturation limit and a speed drop both weaken large
 //!   turns); the signature checks the physics in the data.
 //!
-//! The library does no I/O: the report serialises to the JSON of FORMATS.md, renders as text,
-//! and plots to an SVG string.
+//! The library does no I/O: the report serialises to the JSON of FORMATS.md and renders as
+//! text; [`Diagnosis`] keeps the held-out data and both models' simulations of it, from which
+//! the CLI draws its plots.
 
 pub mod effect;
 pub mod effects;
 mod input_law;
 pub mod nominal;
-pub mod plot;
 pub mod report;
 pub mod search;
 pub mod symptoms;

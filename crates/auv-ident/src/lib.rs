@@ -24,7 +24,6 @@ pub mod lsq;
 pub mod model;
 pub mod models;
 pub mod oe;
-pub mod plot;
 pub mod report;
 pub mod sim;
 pub mod test_models;

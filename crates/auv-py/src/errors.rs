@@ -74,7 +74,10 @@ pub fn core_err(e: auv_core::Error) -> PyErr {
         E::StepSizeTooSmall { .. } | E::NonFiniteState { .. } | E::TooManySteps { .. } => {
             IntegrationError::new_err(msg)
         }
-        E::SampleTimesNotIncreasing { .. } => ScenarioError::new_err(msg),
+        E::Spec(s) if s.origin == auv_core::scenario::Origin::Vehicle => VehicleError::new_err(msg),
+        E::SampleTimesNotIncreasing { .. } | E::Spec(_) | E::Stopped { .. } => {
+            ScenarioError::new_err(msg)
+        }
         E::NotFinite { .. }
         | E::NotSymmetric { .. }
         | E::NotPositiveDefinite { .. }

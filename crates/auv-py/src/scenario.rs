@@ -13,18 +13,20 @@ use crate::vehicle::PyVehicle;
 
 /// A scenario error, as the class of the file it is in, with that file named.
 pub fn spec_err(e: SpecError, scenario_origin: &str, vehicle_origin: &str) -> PyErr {
-    match e.origin {
-        Origin::Vehicle => VehicleError::new_err(format!("{vehicle_origin}: {e}")),
-        Origin::Scenario => ScenarioError::new_err(format!("{scenario_origin}: {e}")),
-        Origin::InputCsv => ScenarioError::new_err(format!("{scenario_origin}: input_csv: {e}")),
+    match e.spec().map(|s| s.origin) {
+        Some(Origin::Vehicle) => VehicleError::new_err(format!("{vehicle_origin}: {e}")),
+        Some(Origin::InputCsv) => {
+            ScenarioError::new_err(format!("{scenario_origin}: input_csv: {e}"))
+        }
+        Some(Origin::Scenario) | None => ScenarioError::new_err(format!("{scenario_origin}: {e}")),
     }
 }
 
 /// A run's failure as the Python exception of its cause.
 pub fn run_err(e: RunError) -> PyErr {
     match e {
-        RunError::Model(e) => core_err(e),
-        other => ScenarioError::new_err(other.to_string()),
+        RunError::Stopped { .. } => ScenarioError::new_err(e.to_string()),
+        e => core_err(e),
     }
 }
 

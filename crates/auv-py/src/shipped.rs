@@ -1,6 +1,6 @@
-//! The vehicle files shipped with auv, embedded at build time (see `build.rs`).
+//! The vehicle files shipped with auv, embedded at build time (crate `auv-vehicles`).
 
-include!(concat!(env!("OUT_DIR"), "/shipped.rs"));
+use auv_vehicles::SHIPPED;
 
 /// `{name: TOML text}` of the shipped vehicles.
 #[pyo3::pyfunction]

@@ -1,11 +1,12 @@
-//! `auv diagnose DATA.csv --model M [--validate V.csv] [--json F] [--plot F.svg]`: what the
+//! `auv diagnose DATA.csv --model M [--validate V.csv] [--json F] [--plot F.svg|F.png]`: what the
 //! model's simulation gets wrong on held-out data, the physical cause, the extended model,
 //! and the gain (DESIGN.md, "Diagnosis: the loop").
 //!
 //! Prints the symptoms, every candidate effect of every round with its evidence and verdict,
 //! the findings with their parameters, and the held-out fit before and after per channel.
-//! `--json` writes the FORMATS.md diagnosis report, `--plot` an SVG of measured, nominal and
-//! extended simulations of the (first) held-out experiment.
+//! `--json` writes the FORMATS.md diagnosis report, `--plot` (SVG or PNG) measured, nominal and
+//! extended simulations of the (first) held-out experiment, residuals, their autocorrelation
+//! and the findings' gains.
 
 use crate::diag::{CliError, CliResult, Diagnostic, Location};
 use crate::load::read_source;
@@ -44,7 +45,8 @@ pub struct Args {
     /// Write the diagnosis report (JSON, FORMATS.md).
     #[arg(long)]
     pub json: Option<PathBuf>,
-    /// Write an SVG plot of measured, nominal and extended simulations (held-out data).
+    /// Write a plot of measured, nominal and extended simulations on the held-out data, with
+    /// residuals, their autocorrelation and each finding's gain (`.svg` or `.png`).
     #[arg(long)]
     pub plot: Option<PathBuf>,
     /// Only these candidate effects (comma separated FORMATS.md names; default all).
@@ -85,6 +87,11 @@ pub fn execute(args: Args) -> CliResult {
                 .expected("COLUMN=UNIT with UNIT deg or rpm")
         })?;
     }
+    let plot_format = args
+        .plot
+        .as_deref()
+        .map(|p| crate::plot::Format::of(p, "--plot"))
+        .transpose()?;
     let data = read_all(&args.data, &csv)?;
     let valid = read_all(&args.validate, &csv)?;
     let vehicle = crate::load::vehicle_model(&args.model, &args.params, &args.outputs)?;
@@ -129,8 +136,10 @@ pub fn execute(args: Args) -> CliResult {
         write_atomic(p, format!("{text}\n").as_bytes())?;
         println!("report written to {}", p.display());
     }
-    if let Some(p) = &args.plot {
-        write_atomic(p, d.plot_svg().as_bytes())?;
+    if let (Some(p), Some(format)) = (&args.plot, plot_format) {
+        let fig = crate::plot::from::diagnosis(&d)
+            .ok_or_else(|| anyhow::anyhow!("no held-out data to plot"))?;
+        crate::plot::write(&fig, p, format)?;
         println!("plot written to {}", p.display());
     }
     Ok(())

@@ -1,5 +1,5 @@
 //! `auv ident DATA.csv --model M [--validate V.csv] [-o fitted.toml] [--json report.json]
-//! [--plot fit.svg]`: identify a model from logged data (FORMATS.md CSV) and print its
+//! [--plot fit.svg|fit.png]`: identify a model from logged data (FORMATS.md CSV) and print its
 //! parameters with 95% intervals, the fit per channel and the residual whiteness verdict.
 //!
 //! Models: `steering`, `diving`, `speed`, `dof:<axis>`, `lateral`, `longitudinal` (output
@@ -14,7 +14,6 @@ use auv_ident::data::{CsvOptions, Experiment, parse_csv};
 use auv_ident::drag::{DragFit, fit_drag, parse_drag_csv, quadratic_fit, select};
 use auv_ident::identify::{IdentOptions, Identification, Start, identify};
 use auv_ident::oe::OeParams;
-use auv_ident::plot::{Panel, fit_svg};
 use auv_ident::report::{IdentReport, OrderedMap};
 use std::path::{Path, PathBuf};
 
@@ -50,7 +49,8 @@ pub struct Args {
     /// Write the identification report (JSON, FORMATS.md).
     #[arg(long)]
     pub json: Option<PathBuf>,
-    /// Write an SVG plot of measured against simulated (validation data).
+    /// Write a plot of measured against simulated on the validation data, with residuals and
+    /// their autocorrelation (`.svg` or `.png`, by the extension).
     #[arg(long)]
     pub plot: Option<PathBuf>,
     /// Rename a column: `--rename heading=psi` (repeatable).
@@ -91,7 +91,17 @@ pub fn execute(args: Args) -> CliResult {
                 .expected("COLUMN=UNIT with UNIT deg or rpm")
         })?;
     }
+    let plot_format = args
+        .plot
+        .as_deref()
+        .map(|p| crate::plot::Format::of(p, "--plot"))
+        .transpose()?;
     if args.model == "drag" {
+        if args.plot.is_some() {
+            return Err(Diagnostic::new("--plot", "`--model drag` has no plot")
+                .expected("--plot with a dynamic model (steering, diving, speed, ...)")
+                .into());
+        }
         return drag(&args);
     }
     let data = read_all(&args.data, &opts)?;
@@ -170,8 +180,10 @@ pub fn execute(args: Args) -> CliResult {
         write_atomic(p, text.as_bytes())?;
         println!("fitted model written to {}", p.display());
     }
-    if let Some(p) = &args.plot {
-        write_atomic(p, plot(&id).as_bytes())?;
+    if let (Some(p), Some(format)) = (&args.plot, plot_format) {
+        let fig = crate::plot::from::identification(&id)
+            .ok_or_else(|| anyhow::anyhow!("no validation data to plot"))?;
+        crate::plot::write(&fig, p, format)?;
         println!("plot written to {}", p.display());
     }
     Ok(())
@@ -327,43 +339,6 @@ fn print_identification(args: &Args, data: &[Experiment], id: &Identification) {
     {
         println!("the residuals carry structure the model does not explain: try `auv diagnose`");
     }
-}
-
-fn plot(id: &Identification) -> String {
-    let e = &id.validation_data[0];
-    let s = &id.validation.simulations[0];
-    let outs = &id.oe.output_names;
-    let sims: Vec<Vec<f64>> = (0..outs.len()).map(|c| s.output(c)).collect();
-    let mut panels = Vec::new();
-    for (c, name) in outs.iter().enumerate() {
-        if let Some(m) = e.channel(name) {
-            let fit = id
-                .validation
-                .channel(name)
-                .map(|v| v.fit_percent)
-                .unwrap_or(f64::NAN);
-            panels.push(Panel {
-                label: format!("{name}   fit {fit:.1}%"),
-                measured: m,
-                simulated: Some(&sims[c]),
-            });
-        }
-    }
-    let inputs = id.model.as_model().inputs();
-    for i in &inputs {
-        if let Some(u) = e.channel(i) {
-            panels.push(Panel {
-                label: format!("{i} (input)"),
-                measured: u,
-                simulated: None,
-            });
-        }
-    }
-    fit_svg(
-        &format!("{}: {} (measured vs simulated)", id.oe.model, e.name),
-        e.t(),
-        &panels,
-    )
 }
 
 /// `--model drag`: per axis (and direction) in the file, the unconstrained quadratic of

@@ -101,7 +101,10 @@ pub fn execute(args: Args) -> CliResult {
     let vehicle = Vehicle::new(&params).map_err(|e| {
         let loaded_err = auv_core::scenario::error::SpecError::vehicle(e);
         let doc = crate::diag::Doc::new(&src.path, &src.text);
-        CliError::from(doc.at_field(&loaded_err.path, true, loaded_err.problem.to_string()))
+        match loaded_err.spec() {
+            Some(s) => CliError::from(doc.at_field(&s.path, true, s.problem.to_string())),
+            None => Diagnostic::new(&src.path, loaded_err.to_string()).into(),
+        }
     })?;
     if !args.speed.is_finite() {
         return Err(

@@ -173,7 +173,7 @@ fn outcome(result: Result<RunInfo, RunError>, scenario: &Path) -> CliResult<RunI
         Err(RunError::Stopped { t_secs }) => Err(CliError::Interrupted(format!(
             "stopped at t = {t_secs} s; no output written"
         ))),
-        Err(RunError::Model(e)) => Err(anyhow::anyhow!(
+        Err(e) => Err(anyhow::anyhow!(
             "the simulation of {} failed: {e}; no output written",
             scenario.display()
         )

@@ -523,11 +523,7 @@ impl Scenario {
                     // Without an explicit list, columns that are not inputs are ignored.
                     Err(Problem::UnknownChannel { .. }) if wanted.is_none() => continue,
                     Err(p) => {
-                        return Err(SpecError {
-                            origin: Origin::InputCsv,
-                            path: name.clone(),
-                            problem: p,
-                        });
+                        return Err(SpecError::in_file(Origin::InputCsv, name.clone(), p));
                     }
                 };
                 claim(&mut driven, ck.index, format!("input_csv:{name}"), &vehicle)?;

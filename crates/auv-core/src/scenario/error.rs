@@ -1,5 +1,6 @@
 //! Errors of building a scenario: each names the field (dotted path in the file it belongs
-//! to) and carries values; the CLI turns them into file, line and column.
+//! to) and carries values; the CLI turns them into file, line and column. They are the
+//! [`Error::Spec`](crate::Error::Spec) variant of the crate's one error type.
 
 use alloc::string::String;
 use alloc::vec::Vec;
@@ -104,10 +105,10 @@ pub enum Problem {
     Model(crate::error::Error),
 }
 
-/// A scenario that cannot be built.
+/// What [`Error::Spec`](crate::Error::Spec) holds: which file, which field, what is wrong.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{path}: {problem}")]
-pub struct SpecError {
+pub struct Spec {
     /// Which file.
     pub origin: Origin,
     /// Dotted path of the field in that file (`inputs.delta_r_deg`, `thrusters[0].T_nn_forward`).
@@ -116,13 +117,30 @@ pub struct SpecError {
     pub problem: Problem,
 }
 
-impl SpecError {
+/// A scenario that cannot be built: the crate's one [`Error`](crate::Error), as its
+/// [`Error::Spec`](crate::Error::Spec) variant (the name stays for the builders' signatures).
+pub type SpecError = crate::Error;
+
+impl crate::Error {
     /// A problem at `path` of the scenario file.
     pub fn at(path: impl Into<String>, problem: Problem) -> Self {
-        Self {
-            origin: Origin::Scenario,
+        Self::in_file(Origin::Scenario, path, problem)
+    }
+
+    /// A problem at `path` of the file `origin`.
+    pub fn in_file(origin: Origin, path: impl Into<String>, problem: Problem) -> Self {
+        Self::Spec(alloc::boxed::Box::new(Spec {
+            origin,
             path: path.into(),
             problem,
+        }))
+    }
+
+    /// Which file, field and problem, for an error of building a scenario.
+    pub fn spec(&self) -> Option<&Spec> {
+        match self {
+            Self::Spec(s) => Some(s),
+            _ => None,
         }
     }
 
@@ -152,10 +170,10 @@ impl SpecError {
             E::UnknownParameter { path } => path.clone(),
             _ => String::new(),
         };
-        Self {
+        Self::Spec(alloc::boxed::Box::new(Spec {
             origin: Origin::Vehicle,
             path,
             problem: Problem::Model(e),
-        }
+        }))
     }
 }

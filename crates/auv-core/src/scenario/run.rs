@@ -9,19 +9,10 @@ use crate::vehicle::{Vehicle, idx};
 use alloc::vec::Vec;
 use nalgebra::SVector;
 
-/// Why a run stopped early.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum RunError {
-    /// The integration failed (non-finite state, step size underflow, step budget).
-    #[error("{0}")]
-    Model(crate::error::Error),
-    /// The output callback asked to stop.
-    #[error("stopped at t = {t_secs} s")]
-    Stopped {
-        /// Time of the last sample written, s.
-        t_secs: f64,
-    },
-}
+/// Why a run stopped early: the crate's one [`Error`](crate::Error), either
+/// [`Error::Stopped`](crate::Error::Stopped) (the output callback asked to stop) or the
+/// integration's failure (non-finite state, step size underflow, step budget, divergence).
+pub type RunError = crate::error::Error;
 
 /// What a run did.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -112,12 +103,12 @@ impl Scenario {
                 "actuator 7",
             ];
             let state = if k < 12 { STATE_NAMES[k] } else { ACT[k - 12] };
-            return Err(RunError::Model(crate::error::Error::StateDiverged {
+            return Err(crate::error::Error::StateDiverged {
                 t_secs,
                 state,
                 value,
                 bound: DIVERGED,
-            }));
+            });
         }
         if let Some(t_secs) = stopped {
             return Err(RunError::Stopped { t_secs });
@@ -153,8 +144,7 @@ where
             if stop_at.is_none() && !emit(t, xs, u, &loops_snapshot) {
                 stop_at = Some(t);
             }
-        })
-        .map_err(RunError::Model)?;
+        })?;
         if let Some(t) = stop_at {
             *stopped = Some(t);
         }

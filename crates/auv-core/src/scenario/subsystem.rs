@@ -187,7 +187,6 @@ fn integrate<I: Integrator<SVector<f64, 3>>>(
 ) -> Result<Stats, RunError> {
     simulate(model, &mut integ, 0.0, x, schedule, times, |_, t, xs, u| {
         emit(t, xs, u)
-    })
-    .map_err(RunError::Model)?;
+    })?;
     Ok(integ.stats())
 }

@@ -366,7 +366,7 @@ impl SweepPlan {
                 }
             }
             Err(RunError::Stopped { .. }) => outcome.stopped = true,
-            Err(RunError::Model(e)) => outcome.failure = Some(e.to_string()),
+            Err(e) => outcome.failure = Some(e.to_string()),
         }
         outcome
     }

@@ -8,15 +8,7 @@
 //! control ticks, so reversals happen at most one tick late (the test tolerance for a
 //! zig-zag's reversal times is therefore one tick).
 
-/// Wraps an angle difference to `(-pi, pi]`, rad.
-pub fn wrap_pi(a: f64) -> f64 {
-    let two_pi = 2.0 * core::f64::consts::PI;
-    let mut w = a - two_pi * libm::floor((a + core::f64::consts::PI) / two_pi);
-    if w <= -core::f64::consts::PI {
-        w += two_pi;
-    }
-    w
-}
+pub use crate::kinematics::wrap_pi;
 
 /// A zig-zag command generator for one channel. The settings are public; the running state is
 /// reset by [`ZigZag::reset`].

@@ -1,5 +1,6 @@
 //! Embeds the shipped vehicle files (`vehicles/*.toml` at the workspace root) so that an
-//! installed `auv` still lists and loads them.
+//! installed `auv` binary or Python wheel still lists and loads them: writes
+//! `$OUT_DIR/shipped_vehicles.rs` with one `include_str!` per file, sorted by name.
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -26,7 +27,7 @@ fn main() {
         .unwrap_or_default();
     files.sort();
     let mut out = String::from(
-        "/// The shipped vehicle files: (name, TOML text).\npub const SHIPPED: &[(&str, &str)] = &[\n",
+        "/// The shipped vehicle files: (name, TOML text), sorted by name.\npub const SHIPPED: &[(&str, &str)] = &[\n",
     );
     for f in &files {
         println!("cargo:rerun-if-changed={}", f.display());
