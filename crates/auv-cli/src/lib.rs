@@ -10,6 +10,7 @@ pub mod diag;
 pub mod interrupt;
 pub mod load;
 pub mod output;
+pub mod plot;
 pub mod shipped;
 
 use clap::Parser;

@@ -14,7 +14,6 @@ use arbitrary::Unstructured;
 use auv_cli::diag::CliError;
 use auv_cli::load::{self, Loaded, Runnable, Source};
 use auv_core::scenario::build::{DEFAULT_MAX_SAMPLES, IntegratorChoice, Scenario};
-use auv_core::scenario::run::RunError;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
@@ -326,16 +325,16 @@ fn short_run(sc: &mut Scenario) -> Option<String> {
         IntegratorChoice::Rk45(c) => c.max_steps = 5_000,
     }
     let mut bad = None;
-    let r = sc.run(|row| {
+    // Any error of the run (the model failed, the run stopped) is an accepted outcome; the
+    // finding is a non-finite row emitted before it.
+    let _ = sc.run(|row| {
         if let Some(k) = (0..13).find(|&k| !row[k].is_finite()) {
             bad = Some(format!("row at t = {} has non-finite column {k}", row[0]));
             return false;
         }
         true
     });
-    match r {
-        Ok(_) | Err(RunError::Model(_)) | Err(RunError::Stopped { .. }) => bad,
-    }
+    bad
 }
 
 /// Scenario TOML, as `auv run` / `auv sweep` read it.

@@ -214,8 +214,7 @@ fn integrate<I: Integrator<SVector<f64, 3>>>(
                     go_on = emit(t, xs, u);
                 }
             },
-        )
-        .map_err(RunError::Model)?;
+        )?;
         t0 = window[window.len() - 1];
         start = end;
     }
