@@ -1,0 +1,198 @@
+//! One output-error fit of the full 6-DOF REMUS 100: the case of `tests/diagnose_vehicle.rs`
+//! (240 s of 2 Hz jittered data in a 0.25 m/s current towards 60 deg, DVL/AHRS-class noise),
+//! with `damping.linear.N_r`, `current.speed_mps` and `current.direction_rad` free and the
+//! initial values of the ten measured states estimated: 13 sensitivity directions over 14
+//! states, integrated by Dormand-Prince.
+//!
+//! `cargo bench --bench vehicle_fit` runs criterion. Under `cargo test` (no `--bench`
+//! argument) it runs the short CI variant: one fit, checked against the truth.
+//!
+//! Instruction counts (stable on a loaded machine): `AUV_BENCH_FITS=N` runs N fits and
+//! exits, `AUV_BENCH_SIMS=N` N simulations with all 13 sensitivity directions at the start
+//! values; under `valgrind --tool=cachegrind` the difference of the totals of two counts over
+//! their difference is the instructions per fit (or simulation). BENCHMARKS.md has the
+//! commands and the numbers.
+
+#[path = "../tests/vehicle_gen/mod.rs"]
+mod vehicle_gen;
+
+use auv_core::actuators::AdvanceSpeed;
+use auv_core::vehicle::{Current, Vehicle, VehicleParams};
+use auv_ident::data::Experiment;
+use auv_ident::oe::{self, OeParams, OeReport, Weights};
+use auv_ident::sim::{self, Direction};
+use auv_ident::test_models::{SplitMix64, jittered_times};
+use auv_ident::vehicle_model::VehicleModel;
+use criterion::Criterion;
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+const PATHS: [&str; 3] = [
+    "damping.linear.N_r",
+    "current.speed_mps",
+    "current.direction_rad",
+];
+
+/// The shipped REMUS 100 with the advance speed through the water (as in
+/// `tests/diagnose_vehicle.rs`).
+fn remus_file() -> VehicleParams {
+    let mut f = vehicle_gen::remus_file();
+    f.thrusters[0].advance_speed = AdvanceSpeed::AxialRelative;
+    f
+}
+
+/// Rudder steps of +-12 deg held 15-30 s (the generator of `tests/diagnose_vehicle.rs`).
+fn rudder_program(t: &[f64], rng: &mut SplitMix64) -> Vec<f64> {
+    let amp = 12f64.to_radians();
+    let mut level = amp;
+    let mut next = rng.range(15.0, 30.0);
+    t.iter()
+        .map(|&tk| {
+            if tk >= next {
+                let sign = if level > 0.0 { -1.0 } else { 1.0 };
+                level = sign * amp * rng.range(0.5, 1.0);
+                next = tk + rng.range(15.0, 30.0);
+            }
+            level
+        })
+        .collect()
+}
+
+/// The training record of `tests/diagnose_vehicle.rs` (seed 31, 240 s).
+fn data() -> Experiment {
+    let truth = Vehicle::new(&remus_file())
+        .unwrap()
+        .with_current(Current::horizontal(0.25, 60f64.to_radians()));
+    let mut rng = SplitMix64::new(31);
+    let t = jittered_times(480, 0.5, 0.3, &mut rng);
+    let rudder = rudder_program(&t, &mut rng);
+    let mut x0 = Vehicle::state_euler(
+        [0.0, 0.0, 10.0, 0.0, 0.0, 0.35],
+        [1.5, 0.0, 0.0, 0.0, 0.0, 0.0],
+    );
+    x0[12] = 20.0;
+    x0[13] = rudder[0];
+    vehicle_gen::remus_record("remus", &truth, &t, rudder, x0, &mut rng)
+}
+
+/// The current-free vehicle with `N_r` and the current free; the current starts at
+/// 0.1 m/s towards 20 deg (a start a heading regression gives roughly).
+fn model() -> (VehicleModel, Vec<f64>) {
+    let mut m = VehicleModel::new(Vehicle::new(&remus_file()).unwrap(), &PATHS).unwrap();
+    let mut start = oe::default_start(&m);
+    start[1] = 0.1;
+    start[2] = 20f64.to_radians();
+    m.set_start(&start).unwrap();
+    (m, start)
+}
+
+/// The settings of a diagnosis candidate fit (`DiagnoseOptions::default().oe` with the noise
+/// levels fixed).
+fn params() -> OeParams {
+    let mut p = auv_ident::diagnose::DiagnoseOptions::default().oe;
+    p.weights = Weights::NoiseStd(
+        vehicle_gen::NOISE
+            .iter()
+            .map(|(n, _, s)| (n.to_string(), *s))
+            .collect(),
+    );
+    p.reweight = false;
+    p
+}
+
+fn fit(model: &VehicleModel, exp: &Experiment, start: &[f64]) -> OeReport {
+    oe::fit(model, std::slice::from_ref(exp), start, params()).unwrap()
+}
+
+/// One simulation with all 13 directions (3 parameters, 10 initial states) at the start.
+fn simulate(model: &VehicleModel, exp: &Experiment, start: &[f64]) -> sim::Simulation {
+    let x0 = sim::initial_state(model, exp, start);
+    let mut dirs: Vec<Direction> = (0..3).map(Direction::Param).collect();
+    dirs.extend([6, 7, 8, 9, 10, 11, 3, 4, 5, 2].map(Direction::InitialState));
+    sim::simulate(model, exp, start, &x0, &dirs, &params().step_control).unwrap()
+}
+
+fn summary(rep: &OeReport, secs: f64) -> String {
+    format!(
+        "N_r {:.4} +- {:.4}, V_c {:.4} +- {:.4} m/s, beta_c {:.2} +- {:.2} deg; {} iterations, {} RHS evaluations, {:.3} s",
+        rep.params[0],
+        rep.std_errors[0],
+        rep.params[1],
+        rep.std_errors[1],
+        rep.params[2].to_degrees(),
+        rep.std_errors[2].to_degrees(),
+        rep.iterations.len() - 1,
+        rep.rhs_evals,
+        secs
+    )
+}
+
+fn ci_variant() {
+    let exp = data();
+    let (m, start) = model();
+    let t0 = Instant::now();
+    let rep = fit(&m, &exp, &start);
+    let secs = t0.elapsed().as_secs_f64();
+    println!("vehicle fit (CI variant): {}", summary(&rep, secs));
+    // The model is the truth's own equations (the current acts through the vehicle), so
+    // the fit must find the current to a few standard errors.
+    assert!((rep.params[1] - 0.25).abs() < 0.01, "V_c {}", rep.params[1]);
+    assert!(
+        (rep.params[2] - 60f64.to_radians()).abs() < 1f64.to_radians(),
+        "beta_c {}",
+        rep.params[2].to_degrees()
+    );
+}
+
+fn count_mode(what: &str, n: usize) {
+    let exp = data();
+    let (m, start) = model();
+    let mut times = Vec::with_capacity(n);
+    for _ in 0..n {
+        let t0 = Instant::now();
+        if what == "fits" {
+            black_box(fit(&m, &exp, &start));
+        } else {
+            black_box(simulate(&m, &exp, &start));
+        }
+        times.push(t0.elapsed().as_secs_f64());
+    }
+    times.sort_by(f64::total_cmp);
+    if let (Some(min), Some(med)) = (times.first(), times.get(n / 2)) {
+        eprintln!(
+            "{n} {what}: min {:.3} ms, median {:.3} ms",
+            min * 1e3,
+            med * 1e3
+        );
+    }
+}
+
+fn main() {
+    for what in ["fits", "sims"] {
+        let var = format!("AUV_BENCH_{}", what.to_uppercase());
+        if let Some(n) = std::env::var(var).ok().and_then(|s| s.parse().ok()) {
+            count_mode(what, n);
+            return;
+        }
+    }
+    if !std::env::args().any(|a| a == "--bench") {
+        ci_variant();
+        return;
+    }
+    let exp = data();
+    let (m, start) = model();
+    let t0 = Instant::now();
+    let rep = fit(&m, &exp, &start);
+    println!("{}", summary(&rep, t0.elapsed().as_secs_f64()));
+    let mut c = Criterion::default()
+        .configure_from_args()
+        .measurement_time(Duration::from_secs(10))
+        .sample_size(10);
+    c.bench_function("remus_sim_240s_13_directions", |b| {
+        b.iter(|| black_box(simulate(&m, &exp, &start)))
+    });
+    c.bench_function("remus_fit_240s_nr_current", |b| {
+        b.iter(|| black_box(fit(&m, &exp, &start)))
+    });
+    c.final_summary();
+}
