@@ -4,13 +4,20 @@
 //! initial values of the ten measured states estimated: 13 sensitivity directions over 14
 //! states, integrated by Dormand-Prince.
 //!
-//! `cargo bench --bench vehicle_fit` runs criterion. Under `cargo test` (no `--bench`
-//! argument) it runs the short CI variant: one fit, checked against the truth.
+//! Two paths side by side: the library's (the sensitivity directions carried together on
+//! `auv_ident::model::DualL` numbers, one model evaluation per chunk of `LANES` directions),
+//! and the per-direction baseline (`auv_ident::test_models::PerDirection`: one `Dual`
+//! evaluation of the model per direction, as the simulator worked before).
+//!
+//! `cargo bench --bench vehicle_fit` runs criterion on both. Under `cargo test` (no
+//! `--bench` argument) it runs the short CI variant: one fit on each path, checked against the
+//! truth and against each other, and timed.
 //!
 //! Instruction counts (stable on a loaded machine): `AUV_BENCH_FITS=N` runs N fits and
 //! exits, `AUV_BENCH_SIMS=N` N simulations with all 13 sensitivity directions at the start
-//! values; under `valgrind --tool=cachegrind` the difference of the totals of two counts over
-//! their difference is the instructions per fit (or simulation). BENCHMARKS.md has the
+//! values, on the per-direction baseline when `AUV_BENCH_PATH=per_direction`; under
+//! `valgrind --tool=cachegrind` the difference of the totals of two counts over their
+//! difference is the instructions per fit (or simulation). `docs/fit-speed.md` has the
 //! commands and the numbers.
 
 #[path = "../tests/vehicle_gen/mod.rs"]
@@ -19,9 +26,10 @@ mod vehicle_gen;
 use auv_core::actuators::AdvanceSpeed;
 use auv_core::vehicle::{Current, Vehicle, VehicleParams};
 use auv_ident::data::Experiment;
+use auv_ident::model::OeModel;
 use auv_ident::oe::{self, OeParams, OeReport, Weights};
 use auv_ident::sim::{self, Direction};
-use auv_ident::test_models::{SplitMix64, jittered_times};
+use auv_ident::test_models::{PerDirection, SplitMix64, jittered_times};
 use auv_ident::vehicle_model::VehicleModel;
 use criterion::Criterion;
 use std::hint::black_box;
@@ -100,12 +108,12 @@ fn params() -> OeParams {
     p
 }
 
-fn fit(model: &VehicleModel, exp: &Experiment, start: &[f64]) -> OeReport {
+fn fit<M: OeModel>(model: &M, exp: &Experiment, start: &[f64]) -> OeReport {
     oe::fit(model, std::slice::from_ref(exp), start, params()).unwrap()
 }
 
 /// One simulation with all 13 directions (3 parameters, 10 initial states) at the start.
-fn simulate(model: &VehicleModel, exp: &Experiment, start: &[f64]) -> sim::Simulation {
+fn simulate<M: OeModel>(model: &M, exp: &Experiment, start: &[f64]) -> sim::Simulation {
     let x0 = sim::initial_state(model, exp, start);
     let mut dirs: Vec<Direction> = (0..3).map(Direction::Param).collect();
     dirs.extend([6, 7, 8, 9, 10, 11, 3, 4, 5, 2].map(Direction::InitialState));
@@ -133,7 +141,12 @@ fn ci_variant() {
     let t0 = Instant::now();
     let rep = fit(&m, &exp, &start);
     let secs = t0.elapsed().as_secs_f64();
-    println!("vehicle fit (CI variant): {}", summary(&rep, secs));
+    println!("vehicle fit (CI variant):  {}", summary(&rep, secs));
+    let t0 = Instant::now();
+    let old = fit(&PerDirection(m.clone()), &exp, &start);
+    let old_secs = t0.elapsed().as_secs_f64();
+    println!("  per-direction baseline:  {}", summary(&old, old_secs));
+    println!("  time ratio baseline / library: {:.2}", old_secs / secs);
     // The model is the truth's own equations (the current acts through the vehicle), so
     // the fit must find the current to a few standard errors.
     assert!((rep.params[1] - 0.25).abs() < 0.01, "V_c {}", rep.params[1]);
@@ -142,25 +155,41 @@ fn ci_variant() {
         "beta_c {}",
         rep.params[2].to_degrees()
     );
+    // Both paths take the same steps (the state's error alone controls them) and the same
+    // Gauss-Newton iterations; their sensitivities differ by rounding only, so the fitted
+    // parameters agree to far below a standard error.
+    assert_eq!(rep.rhs_evals, old.rhs_evals);
+    assert_eq!(rep.iterations.len(), old.iterations.len());
+    for j in 0..3 {
+        let d = (rep.params[j] - old.params[j]).abs();
+        assert!(d < 1e-6 * rep.std_errors[j], "parameter {j} moved {d}");
+    }
 }
 
-fn count_mode(what: &str, n: usize) {
+fn count_mode(what: &str, n: usize, per_direction: bool) {
     let exp = data();
     let (m, start) = model();
+    let old = PerDirection(m.clone());
     let mut times = Vec::with_capacity(n);
     for _ in 0..n {
         let t0 = Instant::now();
-        if what == "fits" {
-            black_box(fit(&m, &exp, &start));
-        } else {
-            black_box(simulate(&m, &exp, &start));
+        match (what, per_direction) {
+            ("fits", false) => drop(black_box(fit(&m, &exp, &start))),
+            ("fits", true) => drop(black_box(fit(&old, &exp, &start))),
+            (_, false) => drop(black_box(simulate(&m, &exp, &start))),
+            (_, true) => drop(black_box(simulate(&old, &exp, &start))),
         }
         times.push(t0.elapsed().as_secs_f64());
     }
     times.sort_by(f64::total_cmp);
     if let (Some(min), Some(med)) = (times.first(), times.get(n / 2)) {
         eprintln!(
-            "{n} {what}: min {:.3} ms, median {:.3} ms",
+            "{n} {what}{}: min {:.3} ms, median {:.3} ms",
+            if per_direction {
+                " (per direction)"
+            } else {
+                ""
+            },
             min * 1e3,
             med * 1e3
         );
@@ -168,10 +197,11 @@ fn count_mode(what: &str, n: usize) {
 }
 
 fn main() {
+    let per_direction = std::env::var("AUV_BENCH_PATH").is_ok_and(|p| p == "per_direction");
     for what in ["fits", "sims"] {
         let var = format!("AUV_BENCH_{}", what.to_uppercase());
         if let Some(n) = std::env::var(var).ok().and_then(|s| s.parse().ok()) {
-            count_mode(what, n);
+            count_mode(what, n, per_direction);
             return;
         }
     }
@@ -181,6 +211,7 @@ fn main() {
     }
     let exp = data();
     let (m, start) = model();
+    let old = PerDirection(m.clone());
     let t0 = Instant::now();
     let rep = fit(&m, &exp, &start);
     println!("{}", summary(&rep, t0.elapsed().as_secs_f64()));
@@ -191,8 +222,14 @@ fn main() {
     c.bench_function("remus_sim_240s_13_directions", |b| {
         b.iter(|| black_box(simulate(&m, &exp, &start)))
     });
+    c.bench_function("remus_sim_240s_13_directions_per_direction", |b| {
+        b.iter(|| black_box(simulate(&old, &exp, &start)))
+    });
     c.bench_function("remus_fit_240s_nr_current", |b| {
         b.iter(|| black_box(fit(&m, &exp, &start)))
+    });
+    c.bench_function("remus_fit_240s_nr_current_per_direction", |b| {
+        b.iter(|| black_box(fit(&old, &exp, &start)))
     });
     c.final_summary();
 }

@@ -19,6 +19,7 @@ extern crate alloc;
 #[cfg(feature = "std")]
 extern crate std;
 
+pub mod dual_n;
 pub mod error;
 pub mod integrate;
 pub mod real;
@@ -43,6 +44,7 @@ pub mod trim;
 #[cfg(feature = "alloc")]
 pub mod scenario;
 
+pub use dual_n::DualN;
 pub use error::Error;
 pub use real::{Dual, Real};
 pub use system::{Dynamics, OdeState, System};

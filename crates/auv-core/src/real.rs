@@ -2,13 +2,15 @@
 //!
 //! Every model right-hand side is generic over [`Real`], so the same code runs on `f64` for
 //! simulation and on [`Dual`] numbers for exact Jacobians (forward-mode automatic
-//! differentiation). Finite differences are only used as a test oracle.
+//! differentiation), or on [`crate::DualN`] numbers for several directional derivatives in one
+//! evaluation. Finite differences are only used as a test oracle.
 
 use core::fmt::Debug;
 use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
 use num_traits::{One, Zero};
 
-/// A real scalar: `f64` or a dual number carrying one directional derivative.
+/// A real scalar: `f64`, or a dual number carrying one ([`Dual`]) or several
+/// ([`crate::DualN`]) directional derivatives.
 pub trait Real:
     Copy
     + Debug

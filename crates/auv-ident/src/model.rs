@@ -2,9 +2,10 @@
 //!
 //! A model is a state-space system `x' = f(t, x, u; p)`, `y = h(x, u; p)` written **once**,
 //! generically over the scalar [`Real`] ([`Equations<T>`] for every `T: Real`), plus names
-//! ([`OeModel`]). Output error runs it on `f64` for simulation and on [`Dual`] numbers for
-//! the exact forward sensitivities `S' = (df/dx) S + df/dp`: one dual evaluation per
-//! parameter, in the direction `(S e_j, e_j)`.
+//! ([`OeModel`]). Output error runs it on `f64` for simulation and on [`DualN`] numbers for
+//! the exact forward sensitivities `S' = (df/dx) S + df/dp`: one evaluation carries up to
+//! [`LANES`] directions `(S e_j, e_j)` at once ([`Dual`] numbers, one direction per evaluation,
+//! serve the one-off derivatives).
 //!
 //! # Extending a model
 //!
@@ -48,7 +49,14 @@
 //! wrappers nest. `Box<dyn OeModel>` is an [`OeModel`] too (models chosen by name at run
 //! time).
 
-use auv_core::{Dual, Real};
+use auv_core::{Dual, DualN, Real};
+
+/// Sensitivity directions one model evaluation carries in a simulation ([`crate::sim`]):
+/// the lanes of [`DualL`]. More directions are taken in chunks of this many.
+pub const LANES: usize = 16;
+
+/// The multi-direction dual number of simulations: [`DualN`] with [`LANES`] lanes.
+pub type DualL = DualN<LANES>;
 
 /// The equations of a model for one scalar type `T`. Implement it generically
 /// (`impl<T: Real> Equations<T> for MyModel`) so the same code yields values and exact
@@ -99,8 +107,9 @@ impl ParamSpec {
     }
 }
 
-/// A model output error can fit: [`Equations`] on `f64` and [`Dual`], with names.
-pub trait OeModel: Equations<f64> + Equations<Dual> + Send + Sync {
+/// A model output error can fit: [`Equations`] on `f64`, [`Dual`] and [`DualL`], with names.
+/// (A model written generically over [`Real`] has all three.)
+pub trait OeModel: Equations<f64> + Equations<Dual> + Equations<DualL> + Send + Sync {
     /// Model name for reports (`steering`, `dof:surge`, ...).
     fn name(&self) -> String;
     /// State names, in state order (SNAME names where they are measured channels).

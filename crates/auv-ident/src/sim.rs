@@ -11,13 +11,14 @@
 //! state is augmented by `S_d = dx/dd`, with `S_d' = (df/dx) S_d + df/dp_j` (zero for an
 //! initial state) and `S_d(t0) = e_i` for an initial state. The right-hand side of `S_d` is
 //! the directional derivative of `f` in the direction `(S_d, e_j)`, which one evaluation of
-//! the model on [`Dual`] numbers gives exactly. Output sensitivities are
+//! the model on dual numbers gives exactly; one evaluation on [`crate::model::DualL`] carries
+//! [`crate::model::LANES`] directions at once (the value part and the transcendentals are
+//! then computed once for all of them). Output sensitivities are
 //! `dy/dd = (dh/dx) S_d + dh/dp_j`, by the same device.
 
 use crate::data::Experiment;
 use crate::error::{Error, Result};
-use crate::model::{OeModel, dims};
-use auv_core::Dual;
+use crate::model::{DualL, LANES, OeModel, dims};
 use auv_core::integrate::{self, Dopri5, InputSource, Integrator, StepControl};
 use auv_core::system::System;
 use nalgebra::DVector;
@@ -125,10 +126,52 @@ impl Simulation {
 }
 
 struct Scratch {
-    xd: Vec<Dual>,
-    ud: Vec<Dual>,
-    pd: Vec<Dual>,
-    fd: Vec<Dual>,
+    xd: Vec<DualL>,
+    ud: Vec<DualL>,
+    pd: Vec<DualL>,
+    fd: Vec<DualL>,
+}
+
+impl Scratch {
+    fn new(d: &crate::model::Dims, p: &[f64], ny: usize) -> Self {
+        Self {
+            xd: vec![DualL::default(); d.nx],
+            ud: vec![DualL::default(); d.nu],
+            pd: p.iter().map(|&v| DualL::cst(v)).collect(),
+            fd: vec![DualL::default(); d.nx.max(ny)],
+        }
+    }
+
+    /// Seeds the dual state, parameters and inputs for the directions `chunk` (lane `l` is
+    /// direction `first + l`) at the augmented state `z`: lane `l` of state `i` is
+    /// `S_{first+l}[i]`, of parameter `j` one when that direction is `Param(j)`; the unused
+    /// lanes of a short last chunk stay zero.
+    fn seed(&mut self, z: &[f64], nx: usize, u: &[f64], first: usize, chunk: &[Direction]) {
+        for (i, xd) in self.xd.iter_mut().enumerate() {
+            let mut eps = [0.0; LANES];
+            for l in 0..chunk.len() {
+                eps[l] = z[nx * (1 + first + l) + i];
+            }
+            *xd = DualL::new(z[i], eps);
+        }
+        for (a, &b) in self.ud.iter_mut().zip(u) {
+            *a = DualL::cst(b);
+        }
+        for (l, dir) in chunk.iter().enumerate() {
+            if let Direction::Param(j) = *dir {
+                self.pd[j].eps[l] = 1.0;
+            }
+        }
+    }
+
+    /// Clears the parameter lanes [`Scratch::seed`] set.
+    fn unseed(&mut self, chunk: &[Direction]) {
+        for dir in chunk {
+            if let Direction::Param(j) = *dir {
+                self.pd[j].eps = [0.0; LANES];
+            }
+        }
+    }
 }
 
 /// The model augmented with its sensitivity equations, as an auv-core [`System`].
@@ -155,38 +198,26 @@ impl<M: OeModel + ?Sized> System for SensSystem<'_, M> {
             return;
         }
         let mut sc = self.scratch.borrow_mut();
-        let Scratch { xd, ud, pd, fd } = &mut *sc;
-        for (d, dir) in self.dirs.iter().enumerate() {
-            let s = &z[nx * (1 + d)..nx * (2 + d)];
-            for i in 0..nx {
-                xd[i] = Dual::new(z[i], s[i]);
-            }
-            if let Direction::Param(j) = *dir {
-                pd[j].eps = 1.0;
-            }
-            <M as crate::model::Equations<Dual>>::rhs(self.model, t, xd, ud_of(ud, u), pd, fd);
-            if let Direction::Param(j) = *dir {
-                pd[j].eps = 0.0;
-            }
-            if d == 0 {
+        // One model evaluation per chunk of LANES directions.
+        for (c, chunk) in self.dirs.chunks(LANES).enumerate() {
+            let first = c * LANES;
+            sc.seed(z, nx, u, first, chunk);
+            let Scratch { xd, ud, pd, fd } = &mut *sc;
+            <M as crate::model::Equations<DualL>>::rhs(self.model, t, xd, ud, pd, &mut fd[..nx]);
+            if c == 0 {
                 for i in 0..nx {
                     dz[i] = fd[i].re;
                 }
             }
-            let ds = &mut dz[nx * (1 + d)..nx * (2 + d)];
-            for i in 0..nx {
-                ds[i] = fd[i].eps;
+            for l in 0..chunk.len() {
+                let ds = &mut dz[nx * (1 + first + l)..nx * (2 + first + l)];
+                for i in 0..nx {
+                    ds[i] = fd[i].eps[l];
+                }
             }
+            sc.unseed(chunk);
         }
     }
-}
-
-#[inline]
-fn ud_of<'b>(ud: &'b mut [Dual], u: &[f64]) -> &'b [Dual] {
-    for (a, &b) in ud.iter_mut().zip(u) {
-        *a = Dual::cst(b);
-    }
-    ud
 }
 
 struct TableSource<'a>(&'a InputTable);
@@ -305,12 +336,7 @@ pub fn simulate_measured<M: OeModel + ?Sized>(
         nx: d.nx,
         dirs,
         table,
-        scratch: RefCell::new(Scratch {
-            xd: vec![Dual::default(); d.nx],
-            ud: vec![Dual::default(); d.nu],
-            pd: p.iter().map(|&v| Dual::cst(v)).collect(),
-            fd: vec![Dual::default(); d.nx],
-        }),
+        scratch: RefCell::new(Scratch::new(&d, p, 0)),
     };
     let mut z = DVector::<f64>::zeros(d.nx * (1 + nd));
     z.as_mut_slice()[..d.nx].copy_from_slice(x0);
@@ -329,10 +355,7 @@ pub fn simulate_measured<M: OeModel + ?Sized>(
     let mut integ = Dopri5::<DVector<f64>>::dopri5(control, &z);
     let mut src = TableSource(table);
     // Output evaluation buffers.
-    let mut xd = vec![Dual::default(); d.nx];
-    let mut ud = vec![Dual::default(); d.nu];
-    let mut pd: Vec<Dual> = p.iter().map(|&v| Dual::cst(v)).collect();
-    let mut yd = vec![Dual::default(); d.ny];
+    let mut out = Scratch::new(&d, p, d.ny);
     let mut yf = vec![0.0; d.ny];
     let (nx, ny) = (d.nx, d.ny);
     integrate::simulate(
@@ -348,26 +371,16 @@ pub fn simulate_measured<M: OeModel + ?Sized>(
             sim.x[k * nx..(k + 1) * nx].copy_from_slice(&z[..nx]);
             <M as crate::model::Equations<f64>>::output(model, &z[..nx], u, p, &mut yf);
             sim.y[k * ny..(k + 1) * ny].copy_from_slice(&yf);
-            for (dd, dir) in dirs.iter().enumerate() {
-                for i in 0..nx {
-                    xd[i] = Dual::new(z[i], z[nx * (1 + dd) + i]);
+            for (c, chunk) in dirs.chunks(LANES).enumerate() {
+                let first = c * LANES;
+                out.seed(z, nx, u, first, chunk);
+                let Scratch { xd, ud, pd, fd } = &mut out;
+                <M as crate::model::Equations<DualL>>::output(model, xd, ud, pd, &mut fd[..ny]);
+                for (ch, yd) in fd[..ny].iter().enumerate() {
+                    let row = &mut sim.dy[(k * ny + ch) * nd..(k * ny + ch + 1) * nd];
+                    row[first..first + chunk.len()].copy_from_slice(&yd.eps[..chunk.len()]);
                 }
-                if let Direction::Param(j) = *dir {
-                    pd[j].eps = 1.0;
-                }
-                <M as crate::model::Equations<Dual>>::output(
-                    model,
-                    &xd,
-                    ud_of(&mut ud, u),
-                    &pd,
-                    &mut yd,
-                );
-                if let Direction::Param(j) = *dir {
-                    pd[j].eps = 0.0;
-                }
-                for c in 0..ny {
-                    sim.dy[(k * ny + c) * nd + dd] = yd[c].eps;
-                }
+                out.unseed(chunk);
             }
         },
     )?;

@@ -5,9 +5,11 @@
 
 use crate::data::Experiment;
 use crate::error::Result;
+use crate::model::{Equations, OeModel, ParamSpec};
 use auv_core::integrate::{self, Dopri5, InputSource, StepControl};
 use auv_core::models::Steering;
 use auv_core::system::System;
+use auv_core::{Dual, DualN};
 use nalgebra::SVector;
 
 /// SplitMix64: a small, fast, seedable generator (Steele, Lea and Flood 2014).
@@ -201,4 +203,115 @@ pub fn steering_experiment(
         &[("delta_r", delta)],
         &mut rng,
     )
+}
+
+/// A model whose multi-direction evaluations ([`DualN`]) are done one direction at a time,
+/// each a [`Dual`] evaluation of the inner model: the per-direction sensitivities that
+/// [`crate::sim`] computed before it evaluated [`crate::model::DualL`] (the same rules, one
+/// evaluation per direction), as the reference of tests and the baseline of benchmarks. A
+/// lane without any derivative seed is not evaluated (its derivative is zero).
+#[derive(Debug, Clone)]
+pub struct PerDirection<M>(pub M);
+
+/// Most entries of one slice argument [`PerDirection`] copies onto the stack.
+const PER_DIRECTION_MAX: usize = 64;
+
+impl<M: Equations<f64>> Equations<f64> for PerDirection<M> {
+    fn rhs(&self, t: f64, x: &[f64], u: &[f64], p: &[f64], dx: &mut [f64]) {
+        self.0.rhs(t, x, u, p, dx)
+    }
+    fn output(&self, x: &[f64], u: &[f64], p: &[f64], y: &mut [f64]) {
+        self.0.output(x, u, p, y)
+    }
+}
+
+impl<M: Equations<Dual>> Equations<Dual> for PerDirection<M> {
+    fn rhs(&self, t: f64, x: &[Dual], u: &[Dual], p: &[Dual], dx: &mut [Dual]) {
+        self.0.rhs(t, x, u, p, dx)
+    }
+    fn output(&self, x: &[Dual], u: &[Dual], p: &[Dual], y: &mut [Dual]) {
+        self.0.output(x, u, p, y)
+    }
+}
+
+impl<M: Equations<Dual>> PerDirection<M> {
+    /// `out = g(x, u, p)` lane by lane, `g` one [`Dual`] evaluation.
+    fn lanes<const W: usize>(
+        x: &[DualN<W>],
+        u: &[DualN<W>],
+        p: &[DualN<W>],
+        out: &mut [DualN<W>],
+        g: impl Fn(&[Dual], &[Dual], &[Dual], &mut [Dual]),
+    ) {
+        assert!(
+            [x.len(), u.len(), p.len(), out.len()]
+                .iter()
+                .all(|&n| n <= PER_DIRECTION_MAX),
+            "PerDirection: more than {PER_DIRECTION_MAX} entries"
+        );
+        let mut xd = [Dual::default(); PER_DIRECTION_MAX];
+        let mut ud = [Dual::default(); PER_DIRECTION_MAX];
+        let mut pd = [Dual::default(); PER_DIRECTION_MAX];
+        let mut od = [Dual::default(); PER_DIRECTION_MAX];
+        let seeded = |l: usize| [x, u, p].iter().any(|s| s.iter().any(|v| v.eps[l] != 0.0));
+        let mut valued = false;
+        for l in 0..W {
+            if !seeded(l) && (valued || l + 1 < W) {
+                continue;
+            }
+            let lane = |src: &[DualN<W>], dst: &mut [Dual]| {
+                for (d, s) in dst.iter_mut().zip(src) {
+                    *d = Dual::new(s.re, s.eps[l]);
+                }
+            };
+            lane(x, &mut xd);
+            lane(u, &mut ud);
+            lane(p, &mut pd);
+            let n = out.len();
+            g(&xd[..x.len()], &ud[..u.len()], &pd[..p.len()], &mut od[..n]);
+            for (o, d) in out.iter_mut().zip(&od[..n]) {
+                if !valued {
+                    *o = DualN::cst(d.re);
+                }
+                o.eps[l] = d.eps;
+            }
+            valued = true;
+        }
+    }
+}
+
+impl<const W: usize, M: Equations<Dual>> Equations<DualN<W>> for PerDirection<M> {
+    fn rhs(&self, t: f64, x: &[DualN<W>], u: &[DualN<W>], p: &[DualN<W>], dx: &mut [DualN<W>]) {
+        Self::lanes(x, u, p, dx, |x, u, p, dx| self.0.rhs(t, x, u, p, dx));
+    }
+    fn output(&self, x: &[DualN<W>], u: &[DualN<W>], p: &[DualN<W>], y: &mut [DualN<W>]) {
+        Self::lanes(x, u, p, y, |x, u, p, y| self.0.output(x, u, p, y));
+    }
+}
+
+impl<M: OeModel> OeModel for PerDirection<M> {
+    fn name(&self) -> String {
+        self.0.name()
+    }
+    fn states(&self) -> Vec<String> {
+        self.0.states()
+    }
+    fn inputs(&self) -> Vec<String> {
+        self.0.inputs()
+    }
+    fn outputs(&self) -> Vec<String> {
+        self.0.outputs()
+    }
+    fn params(&self) -> Vec<ParamSpec> {
+        self.0.params()
+    }
+    fn initial_state(&self, first: &dyn Fn(&str) -> Option<f64>, p: &[f64], x0: &mut [f64]) {
+        self.0.initial_state(first, p, x0)
+    }
+    fn angle_outputs(&self) -> Vec<String> {
+        self.0.angle_outputs()
+    }
+    fn is_affine(&self) -> bool {
+        self.0.is_affine()
+    }
 }
