@@ -156,9 +156,11 @@ fn steering_sensitivities_equal_the_per_direction_ones() {
     assert_same(&new, &old);
 }
 
-/// The reference itself against central differences of the simulated outputs (parameter
-/// steps of 1e-5 relative, rtol 1e-11: truncation and integration error ~1e-9 of the
-/// sensitivity's scale), for the current's speed and the initial yaw rate.
+/// The reference itself against central differences of the simulated outputs, for the
+/// current's speed (step 2e-5 m/s) and the initial yaw rate (step 1e-5 rad/s), at rtol 1e-11.
+/// The steps adapt to each perturbed run, so a difference quotient carries the integration
+/// error over the step, ~1e-11 |y| / 4e-5 ~ 1e-6 of the sensitivity's scale, and a truncation
+/// error ~ step^2 far below that: agreement to 1e-5 of each direction's largest sensitivity.
 #[test]
 fn per_direction_reference_matches_finite_differences() {
     let exp = remus_record();
@@ -173,7 +175,6 @@ fn per_direction_reference_matches_finite_differences() {
     let x0 = sim::initial_state(&m, &exp, &p);
     let dirs = [Direction::Param(0), Direction::InitialState(11)];
     let s = sim::simulate(&PerDirection(m.clone()), &exp, &p, &x0, &dirs, &tight).unwrap();
-    let h = 1e-5;
     let shifted = |dp: f64, dx: f64| {
         let mut q = p.clone();
         q[0] += dp;
@@ -181,7 +182,7 @@ fn per_direction_reference_matches_finite_differences() {
         x[11] += dx;
         sim::simulate(&m, &exp, &q, &x, &[], &tight).unwrap()
     };
-    for (d, (dp, dx)) in [(h * 0.2, 0.0), (0.0, h * 0.01)].into_iter().enumerate() {
+    for (d, (dp, dx)) in [(2e-5, 0.0), (0.0, 1e-5)].into_iter().enumerate() {
         let (a, b) = (shifted(dp, dx), shifted(-dp, -dx));
         let step = 2.0 * (dp + dx);
         let fd: Vec<f64> = a.y.iter().zip(&b.y).map(|(u, v)| (u - v) / step).collect();
@@ -191,7 +192,7 @@ fn per_direction_reference_matches_finite_differences() {
             for c in 0..s.ny {
                 let (x, y) = (s.sensitivity(k, c, d), fd[k * s.ny + c]);
                 assert!(
-                    (x - y).abs() <= 1e-6 * scale,
+                    (x - y).abs() <= 1e-5 * scale,
                     "direction {d} output {c} sample {k}: {x} vs fd {y}"
                 );
             }

@@ -143,15 +143,17 @@ impl Scratch {
     }
 
     /// Seeds the dual state, parameters and inputs for the directions `chunk` (lane `l` is
-    /// direction `first + l`) at the augmented state `z`: lane `l` of state `i` is
-    /// `S_{first+l}[i]`, of parameter `j` one when that direction is `Param(j)`; the unused
-    /// lanes of a short last chunk stay zero.
-    fn seed(&mut self, z: &[f64], nx: usize, u: &[f64], first: usize, chunk: &[Direction]) {
+    /// direction `first + l`) at the augmented state `z` (`nd` directions): lane `l` of state
+    /// `i` is `S_{first+l}[i]`, of parameter `j` one when that direction is `Param(j)`; the
+    /// unused lanes of a short last chunk stay zero.
+    fn seed(&mut self, z: &[f64], nd: usize, u: &[f64], first: usize, chunk: &[Direction]) {
+        let nx = self.xd.len();
+        let n = chunk.len();
         for (i, xd) in self.xd.iter_mut().enumerate() {
+            // The directions of state `i` are contiguous in `z` (see `SensSystem`).
+            let s = &z[nx + i * nd + first..nx + i * nd + first + n];
             let mut eps = [0.0; LANES];
-            for l in 0..chunk.len() {
-                eps[l] = z[nx * (1 + first + l) + i];
-            }
+            eps[..n].copy_from_slice(s);
             *xd = DualL::new(z[i], eps);
         }
         for (a, &b) in self.ud.iter_mut().zip(u) {
@@ -174,7 +176,9 @@ impl Scratch {
     }
 }
 
-/// The model augmented with its sensitivity equations, as an auv-core [`System`].
+/// The model augmented with its sensitivity equations, as an auv-core [`System`]. The
+/// augmented state is `[x, S]` with `S` row-major by state: `z[nx + i nd + d] = S_d[i]`, so
+/// the directions of one state, the lanes of its dual number, are contiguous.
 struct SensSystem<'a, M: ?Sized> {
     model: &'a M,
     p: &'a [f64],
@@ -199,9 +203,10 @@ impl<M: OeModel + ?Sized> System for SensSystem<'_, M> {
         }
         let mut sc = self.scratch.borrow_mut();
         // One model evaluation per chunk of LANES directions.
+        let nd = self.dirs.len();
         for (c, chunk) in self.dirs.chunks(LANES).enumerate() {
             let first = c * LANES;
-            sc.seed(z, nx, u, first, chunk);
+            sc.seed(z, nd, u, first, chunk);
             let Scratch { xd, ud, pd, fd } = &mut *sc;
             <M as crate::model::Equations<DualL>>::rhs(self.model, t, xd, ud, pd, &mut fd[..nx]);
             if c == 0 {
@@ -209,11 +214,9 @@ impl<M: OeModel + ?Sized> System for SensSystem<'_, M> {
                     dz[i] = fd[i].re;
                 }
             }
-            for l in 0..chunk.len() {
-                let ds = &mut dz[nx * (1 + first + l)..nx * (2 + first + l)];
-                for i in 0..nx {
-                    ds[i] = fd[i].eps[l];
-                }
+            let n = chunk.len();
+            for i in 0..nx {
+                dz[nx + i * nd + first..nx + i * nd + first + n].copy_from_slice(&fd[i].eps[..n]);
             }
             sc.unseed(chunk);
         }
@@ -342,7 +345,7 @@ pub fn simulate_measured<M: OeModel + ?Sized>(
     z.as_mut_slice()[..d.nx].copy_from_slice(x0);
     for (k, dir) in dirs.iter().enumerate() {
         if let Direction::InitialState(i) = *dir {
-            z[d.nx * (1 + k) + i] = 1.0;
+            z[d.nx + i * nd + k] = 1.0;
         }
     }
     // The error of the state alone controls the steps: the same steps, and so the same
@@ -373,7 +376,7 @@ pub fn simulate_measured<M: OeModel + ?Sized>(
             sim.y[k * ny..(k + 1) * ny].copy_from_slice(&yf);
             for (c, chunk) in dirs.chunks(LANES).enumerate() {
                 let first = c * LANES;
-                out.seed(z, nx, u, first, chunk);
+                out.seed(z, nd, u, first, chunk);
                 let Scratch { xd, ud, pd, fd } = &mut out;
                 <M as crate::model::Equations<DualL>>::output(model, xd, ud, pd, &mut fd[..ny]);
                 for (ch, yd) in fd[..ny].iter().enumerate() {

@@ -152,10 +152,10 @@ impl VehicleModel {
 impl<T: Real> Equations<T> for VehicleModel {
     fn rhs(&self, _t: f64, x: &[T], u: &[T], p: &[T], dx: &mut [T]) {
         let na = self.inputs.len();
-        let mut xs = SVector::<T, 20>::zeros();
-        xs.as_mut_slice()[..12 + na].copy_from_slice(&x[..12 + na]);
-        let mut us = SVector::<T, 8>::zeros();
-        us.as_mut_slice()[..na].copy_from_slice(&u[..na]);
+        // Filled element by element (zeroing the whole vector first, then copying, costs two
+        // passes over 20 numbers that are wide on dual numbers).
+        let xs = SVector::<T, 20>::from_fn(|i, _| if i < 12 + na { x[i] } else { T::zero() });
+        let us = SVector::<T, 8>::from_fn(|i, _| if i < na { u[i] } else { T::zero() });
         let f = self.vehicle.f_with(&xs, &us, &self.params, p);
         dx.copy_from_slice(&f.as_slice()[..12 + na]);
     }
