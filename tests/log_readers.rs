@@ -8,6 +8,9 @@
 //! ~1e-15 relative; 1e-12 leaves a margin of 1000. Linear signals interpolated linearly are
 //! exact up to the same rounding.
 
+// auv_log::Error is large (it carries file, line and field context), as auv-log allows.
+#![allow(clippy::result_large_err)]
+
 use auv_log::{Error, LogPath, Map, Options, Table, convert};
 use std::f64::consts::FRAC_PI_2;
 use std::path::PathBuf;

@@ -151,6 +151,8 @@ impl Worker {
             .wait()
             .map(|s| format!("{s}"))
             .unwrap_or_default();
+        // The worker's scratch files (it cannot remove them itself when it is killed).
+        let _ = std::fs::remove_dir_all(crate::targets::scratch_dir(self.child.id()));
         // Give the reader thread a moment to collect the last words.
         std::thread::sleep(Duration::from_millis(20));
         let err = self.stderr.lock().unwrap_or_else(|e| e.into_inner());

@@ -17,6 +17,8 @@
 
 pub mod driver;
 pub mod generate;
+pub mod log_gen;
+pub mod log_targets;
 pub mod mutate;
 pub mod targets;
 

@@ -63,6 +63,7 @@ fn main() -> ExitCode {
             bad |= matches!(v, Verdict::Finding(_));
             println!("{f}: {v:?}");
         }
+        let _ = std::fs::remove_dir_all(auv_fuzz::targets::scratch_dir(std::process::id()));
         return if bad {
             ExitCode::FAILURE
         } else {

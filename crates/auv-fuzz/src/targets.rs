@@ -55,6 +55,34 @@ pub const TARGETS: &[Target] = &[
         generate: gen_summary,
         dictionary: SUMMARY_TOKENS,
     },
+    Target {
+        name: "log_mcap",
+        about: "MCAP log (ROS 2 CDR, JSON; chunks plain, zstd, lz4): inspect, convert with a map",
+        run: crate::log_targets::log_mcap,
+        generate: crate::log_gen::mcap_doc,
+        dictionary: crate::log_targets::LOG_TOKENS,
+    },
+    Target {
+        name: "log_bag",
+        about: "ROS 1 bag (chunks plain, lz4, bz2): inspect, convert with a map",
+        run: crate::log_targets::log_bag,
+        generate: crate::log_gen::bag_doc,
+        dictionary: crate::log_targets::LOG_TOKENS,
+    },
+    Target {
+        name: "log_csv",
+        about: "topic CSV log (rostopic echo -p): inspect, convert with a map",
+        run: crate::log_targets::log_csv,
+        generate: crate::log_gen::topic_csv_doc,
+        dictionary: crate::log_targets::TOPIC_CSV_TOKENS,
+    },
+    Target {
+        name: "log_map",
+        about: "log map TOML: parse, check, convert three committed logs with it",
+        run: crate::log_targets::log_map,
+        generate: crate::log_targets::gen_map,
+        dictionary: crate::log_targets::MAP_KEYS,
+    },
 ];
 
 /// The target called `name`.
@@ -272,19 +300,26 @@ const SUMMARY_TOKENS: &[&str] = &[
     "1",
 ];
 
+/// The scratch directory of the process `pid` (`/dev/shm/auv-fuzz-PID`, in memory where
+/// there is a tmpfs: the summary and log targets write a file per case). The parent of a
+/// campaign removes its workers' directories when they end, killed or not.
+pub fn scratch_dir(pid: u32) -> PathBuf {
+    let tmp = if Path::new("/dev/shm").is_dir() {
+        PathBuf::from("/dev/shm")
+    } else {
+        std::env::temp_dir()
+    };
+    tmp.join(format!("auv-fuzz-{pid}"))
+}
+
 /// A directory with the files that fuzzed scenarios may refer to (`commands.csv`,
 /// `vehicle.toml`, `hugin.toml`), made once per process.
-fn base_dir() -> &'static Path {
+pub(crate) fn base_dir() -> &'static Path {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
-    DIR.get_or_init(|| {
-        // In memory where there is a tmpfs (the summary target writes a file per case).
-        let tmp = if Path::new("/dev/shm").is_dir() {
-            PathBuf::from("/dev/shm")
-        } else {
-            std::env::temp_dir()
-        };
-        let dir = tmp.join(format!("auv-fuzz-{}", std::process::id()));
-        let _ = std::fs::create_dir_all(&dir);
+    let dir = DIR.get_or_init(|| scratch_dir(std::process::id()));
+    // Made again when removed (the tests remove it between in-process replays).
+    if !dir.join("hugin.toml").is_file() {
+        let _ = std::fs::create_dir_all(dir);
         let _ = std::fs::write(
             dir.join("commands.csv"),
             "t,delta_r,n_rpm\n0,0,1500\n1.5,0.1,1500\n3,-0.1,1200\n",
@@ -294,13 +329,13 @@ fn base_dir() -> &'static Path {
                 let _ = std::fs::write(dir.join(file), f.text);
             }
         }
-        dir
-    })
+    }
+    dir
 }
 
 /// The verdict of a CLI error: an input error (exit code 2) is acceptable once its
 /// diagnostic renders; anything else is a finding.
-fn refused(e: CliError) -> Verdict {
+pub(crate) fn refused(e: CliError) -> Verdict {
     let text = e.to_string();
     match e.exit_code() {
         2 if text.starts_with("error: ") => Verdict::Rejected,
@@ -308,7 +343,7 @@ fn refused(e: CliError) -> Verdict {
     }
 }
 
-fn text_of(data: &[u8]) -> Option<&str> {
+pub(crate) fn text_of(data: &[u8]) -> Option<&str> {
     std::str::from_utf8(data).ok()
 }
 

@@ -10,6 +10,14 @@ use std::process::Command;
 /// Seconds per target: long enough for a few thousand cases on a loaded 2-core machine.
 const SECONDS: &str = "4";
 
+/// The in-process tests share this process's scratch directory: one at a time, each
+/// removing it at its end (it is made again on first use).
+static SCRATCH: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn remove_scratch() {
+    let _ = std::fs::remove_dir_all(auv_fuzz::targets::scratch_dir(std::process::id()));
+}
+
 #[test]
 fn every_target_survives_a_short_campaign() {
     let crashes = tempfile::tempdir().unwrap();
@@ -49,10 +57,29 @@ fn every_target_survives_a_short_campaign() {
         assert_eq!(findings, 0, "{line}");
         assert_eq!(cases, accepted + rejected, "{line}");
     }
+    // The workers' scratch directories went with them.
+    let left: Vec<_> = std::fs::read_dir("/dev/shm")
+        .map(|rd| {
+            rd.flatten()
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .filter(|n| n.starts_with("auv-fuzz-"))
+                .filter(|n| {
+                    n.trim_start_matches("auv-fuzz-")
+                        .parse::<u32>()
+                        .is_ok_and(|pid| !std::path::Path::new(&format!("/proc/{pid}")).exists())
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    assert!(
+        left.is_empty(),
+        "scratch directories of ended workers: {left:?}"
+    );
 }
 
 #[test]
 fn committed_regression_cases_are_handled() {
+    let _one = SCRATCH.lock().unwrap_or_else(|e| e.into_inner());
     let mut n = 0;
     for t in TARGETS {
         for (path, data) in auv_fuzz::read_dir_files(&auv_fuzz::regressions_dir(t.name)) {
@@ -70,10 +97,12 @@ fn committed_regression_cases_are_handled() {
         }
     }
     eprintln!("{n} regression cases replayed");
+    remove_scratch();
 }
 
 #[test]
 fn the_corpus_has_seeds_for_every_target() {
+    let _one = SCRATCH.lock().unwrap_or_else(|e| e.into_inner());
     for t in TARGETS {
         let seeds = auv_fuzz::read_dir_files(&auv_fuzz::corpus_dir(t.name));
         assert!(seeds.len() >= 2, "{}: {} seeds", t.name, seeds.len());
@@ -84,4 +113,5 @@ fn the_corpus_has_seeds_for_every_target() {
             assert!(!matches!(v, Verdict::Finding(_)), "{}: {v:?}", p.display());
         }
     }
+    remove_scratch();
 }

@@ -159,6 +159,10 @@ pub struct OeReport {
     pub termination: TerminationReason,
     /// Right-hand side evaluations of the augmented systems, all simulations together.
     pub rhs_evals: u64,
+    /// The free parameters that ended at one of their bounds (names, model order): the data
+    /// drive them beyond it, so the bound, not the data, set their value, and their standard
+    /// errors and intervals (from the unconstrained Jacobian) do not hold there.
+    pub at_bound: Vec<String>,
 }
 
 impl OeReport {
@@ -720,6 +724,13 @@ impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
             })
             .collect();
         let noise_std = self.residual_sigma();
+        let at_bound = self
+            .free
+            .iter()
+            .enumerate()
+            .filter(|&(k, &j)| at_a_bound(theta[j], self.lower[k], self.upper[k]))
+            .map(|(_, &j)| self.specs[j].name.clone())
+            .collect();
         Ok(OeReport {
             model: self.model.name(),
             param_names: self.specs.iter().map(|s| s.name.clone()).collect(),
@@ -738,8 +749,17 @@ impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
             iterations: self.records,
             termination: self.done.unwrap_or(TerminationReason::MaxIterations),
             rhs_evals: self.rhs_evals,
+            at_bound,
         })
     }
+}
+
+/// True when `v` is at the finite bound `lower` or `upper` (the projection puts a parameter
+/// driven past a bound exactly on it; 1e-9 of the bound's size, at least 1e-9, allows for a
+/// step that stopped a rounding error short).
+fn at_a_bound(v: f64, lower: f64, upper: f64) -> bool {
+    let near = |b: f64| b.is_finite() && (v - b).abs() <= 1e-9 * b.abs().max(1.0);
+    near(lower) || near(upper)
 }
 
 /// Fits `model` to `experiments` by output error from `start` (model parameter order).

@@ -8,8 +8,9 @@
 //!   "iterations": [{"cost": ..., "gradient_norm": ..., "step": ...}, ...] }
 //! ```
 //!
-//! Extra keys (`intervals_95`, `mse`, `whiteness`, `termination`, `samples`, `validated_on`)
-//! extend the contract compatibly. Maps keep the model's parameter and channel order.
+//! Extra keys (`intervals_95`, `mse`, `whiteness`, `termination`, `samples`, `validated_on`,
+//! and `at_bound` when a parameter ended at a bound) extend the contract compatibly. Maps keep
+//! the model's parameter and channel order.
 
 use crate::oe::{IterationRecord, OeReport, TerminationReason};
 use crate::validate::ValidationReport;
@@ -129,6 +130,10 @@ pub struct IdentReport {
     /// `"validation"` when the fit percentages are on held-out data, else `"training"`.
     #[serde(default)]
     pub validated_on: String,
+    /// The parameters that ended at one of their bounds (the bound, not the data, set them;
+    /// their `std_errors` and `intervals_95` do not hold there). Absent when none did.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub at_bound: Vec<String>,
 }
 
 impl IdentReport {
@@ -188,6 +193,7 @@ impl IdentReport {
             termination: Some(oe.termination),
             samples: oe.n_residuals,
             validated_on: if held_out { "validation" } else { "training" }.to_string(),
+            at_bound: oe.at_bound.clone(),
         }
     }
 }

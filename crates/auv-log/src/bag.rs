@@ -3,7 +3,9 @@
 //! decoded by field path from that definition.
 //!
 //! `rosbag` 0.6.3 slices its memory map at the header's `index_pos` without a bounds check
-//! (a truncated or unclosed bag would panic), so the header is checked here first.
+//! (a truncated or unclosed bag would panic), and reserves a chunk's declared decompressed
+//! size (up to 4 GiB) before decompressing it, so the header and the record headers of the
+//! chunk section are checked here first (a pass over the headers only, seeking past the data).
 
 use crate::error::{Error, Result};
 use crate::msg::Dialect;
@@ -30,8 +32,8 @@ fn u32_at(b: &[u8], at: usize) -> Option<u32> {
 /// Checks the bag header record: `index_pos` must lie between the header and the end of
 /// the file (0 marks a bag whose recording did not finish).
 fn check_header(path: &Path) -> Result<()> {
-    let len = std::fs::metadata(path).map_err(|e| io_err(path, e))?.len();
     let mut f = std::fs::File::open(path).map_err(|e| io_err(path, e))?;
+    let len = f.metadata().map_err(|e| io_err(path, e))?.len();
     let mut head = Vec::new();
     f.by_ref()
         .take(64 * 1024)
@@ -68,6 +70,104 @@ fn check_header(path: &Path) -> Result<()> {
                 "the header puts the index at byte {index_pos}, but the file has {len} bytes (truncated?)"
             ),
         ));
+    }
+    check_chunks(path, &mut f, start, index_pos)
+}
+
+/// Largest decompressed chunk accepted (the `rosbag` crate reserves a chunk's declared
+/// size before decompressing it; recorders write chunks of about 768 KiB).
+const CHUNK_LIMIT: u64 = 256 << 20;
+/// Largest record header in the chunk section (a chunk's or an index's: tens of bytes).
+const HEADER_LIMIT: u64 = 64 << 10;
+
+/// The fields of a record header (`len name=value` ...).
+fn header_fields(h: &[u8]) -> Option<Vec<(&[u8], &[u8])>> {
+    let mut out = Vec::new();
+    let mut at = 0;
+    while at < h.len() {
+        let flen = u32_at(h, at)? as usize;
+        let field = h.get(at + 4..(at + 4).checked_add(flen)?)?;
+        let eq = field.iter().position(|&b| b == b'=')?;
+        out.push((&field[..eq], &field[eq + 1..]));
+        at += 4 + flen;
+    }
+    Some(out)
+}
+
+/// Walks the record headers of the chunk section (`start..index_pos`) and checks what the
+/// `rosbag` crate would trust: every record lies within the section, and a chunk's declared
+/// decompressed size is at most [`CHUNK_LIMIT`] (and, uncompressed, its stored size).
+fn check_chunks(path: &Path, f: &mut std::fs::File, start: u64, index_pos: u64) -> Result<()> {
+    use std::io::{Seek, SeekFrom};
+    let mut pos = start;
+    let mut word = [0u8; 4];
+    let mut read_u32 = |f: &mut std::fs::File, at: u64| -> Result<u32> {
+        f.read_exact(&mut word).map_err(|e| match e.kind() {
+            std::io::ErrorKind::UnexpectedEof => corrupt(
+                path,
+                format!("the file ends in the record at byte {at} (truncated?)"),
+            ),
+            _ => io_err(path, e),
+        })?;
+        Ok(u32::from_le_bytes(word))
+    };
+    f.seek(SeekFrom::Start(start))
+        .map_err(|e| io_err(path, e))?;
+    let mut header = Vec::new();
+    while pos < index_pos {
+        let beyond = |what: &str, n: u64| {
+            corrupt(
+                path,
+                format!(
+                    "the record at byte {pos} declares a {what} of {n} bytes, beyond the chunk section (which ends at byte {index_pos})"
+                ),
+            )
+        };
+        if index_pos - pos < 8 {
+            return Err(beyond("record", 8));
+        }
+        let hlen = u64::from(read_u32(f, pos)?);
+        if hlen > HEADER_LIMIT || pos + 8 + hlen > index_pos {
+            return Err(beyond("header", hlen));
+        }
+        header.resize(hlen as usize, 0);
+        f.read_exact(&mut header).map_err(|e| io_err(path, e))?;
+        let dlen = u64::from(read_u32(f, pos)?);
+        let end = pos + 8 + hlen + dlen;
+        if end > index_pos {
+            return Err(beyond("data length", dlen));
+        }
+        let fields = header_fields(&header)
+            .ok_or_else(|| corrupt(path, format!("the record header at byte {pos} is damaged")))?;
+        let field = |name: &[u8]| fields.iter().find(|(k, _)| *k == name).map(|(_, v)| *v);
+        if field(b"op") == Some(&[0x05][..]) {
+            let size = field(b"size")
+                .and_then(|v| <[u8; 4]>::try_from(v).ok())
+                .map(|w| u64::from(u32::from_le_bytes(w)));
+            let compression = field(b"compression").unwrap_or(b"");
+            match size {
+                Some(size) if size > CHUNK_LIMIT => {
+                    return Err(corrupt(
+                        path,
+                        format!(
+                            "the chunk at byte {pos} declares {size} bytes of messages, more than the {} MiB this reader accepts in one chunk",
+                            CHUNK_LIMIT >> 20
+                        ),
+                    ));
+                }
+                Some(size) if compression == b"none" && size != dlen => {
+                    return Err(corrupt(
+                        path,
+                        format!(
+                            "the uncompressed chunk at byte {pos} declares {size} bytes of messages but holds {dlen}"
+                        ),
+                    ));
+                }
+                _ => {}
+            }
+        }
+        f.seek(SeekFrom::Start(end)).map_err(|e| io_err(path, e))?;
+        pos = end;
     }
     Ok(())
 }

@@ -9,7 +9,7 @@ use crate::msg::{Definition, Dialect};
 use crate::source::{
     Active, Decoder, FileInfo, Format, Request, Sink, TopicInfo, compile_with_stamp, io_err,
 };
-use mcap::records::Record;
+use mcap::records::{Record, op};
 use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader, LinearReaderOptions};
 use std::collections::HashMap;
 use std::io::Read;
@@ -55,10 +55,91 @@ fn walk(path: &Path, mut f: impl FnMut(Record<'_>) -> Result<()>) -> Result<()> 
                 reader.notify_read(n);
             }
             LinearReadEvent::Record { opcode, data } => {
+                // Only the records this reader uses are parsed, and only once their declared
+                // string lengths are known to fit in the record: the `mcap` crate reserves a
+                // string's declared length (up to 4 GiB) before it reads it.
+                if !matches!(opcode, op::SCHEMA | op::CHANNEL | op::MESSAGE) {
+                    continue;
+                }
+                check_lengths(opcode, data).map_err(|detail| Error::Corrupt {
+                    file: path.to_path_buf(),
+                    detail,
+                })?;
                 let rec = mcap::parse_record(opcode, data).map_err(corrupt)?;
                 f(rec)?;
             }
         }
+    }
+    Ok(())
+}
+
+/// Checks that every length-prefixed field of a Schema or Channel record lies within the
+/// record (`data`, the record's content without opcode and length); a Message record has
+/// none. The message says which field claims how many bytes.
+fn check_lengths(opcode: u8, data: &[u8]) -> std::result::Result<(), String> {
+    struct Cur<'a> {
+        data: &'a [u8],
+        at: usize,
+        what: &'static str,
+    }
+    impl Cur<'_> {
+        fn skip(&mut self, n: usize, field: &str) -> std::result::Result<(), String> {
+            match self.at.checked_add(n) {
+                Some(end) if end <= self.data.len() => {
+                    self.at = end;
+                    Ok(())
+                }
+                _ => Err(format!(
+                    "a {} record of {} bytes declares a {field} of {n} bytes at byte {}",
+                    self.what,
+                    self.data.len(),
+                    self.at
+                )),
+            }
+        }
+        fn len_prefixed(&mut self, field: &str) -> std::result::Result<usize, String> {
+            let at = self.at;
+            self.skip(4, field)?;
+            let w = &self.data[at..at + 4];
+            let n = u32::from_le_bytes([w[0], w[1], w[2], w[3]]) as usize;
+            self.skip(n, field)?;
+            Ok(n)
+        }
+    }
+    match opcode {
+        op::SCHEMA => {
+            let mut c = Cur {
+                data,
+                at: 0,
+                what: "Schema",
+            };
+            c.skip(2, "schema id")?;
+            c.len_prefixed("schema name")?;
+            c.len_prefixed("schema encoding")?;
+            c.len_prefixed("schema data")?;
+        }
+        op::CHANNEL => {
+            let mut c = Cur {
+                data,
+                at: 0,
+                what: "Channel",
+            };
+            c.skip(4, "channel and schema id")?;
+            c.len_prefixed("topic")?;
+            c.len_prefixed("message encoding")?;
+            let start = c.at + 4;
+            let map_len = c.len_prefixed("metadata map")?;
+            let mut m = Cur {
+                data: &data[start..start + map_len],
+                at: 0,
+                what: "Channel metadata",
+            };
+            while m.at < m.data.len() {
+                m.len_prefixed("metadata key")?;
+                m.len_prefixed("metadata value")?;
+            }
+        }
+        _ => {}
     }
     Ok(())
 }

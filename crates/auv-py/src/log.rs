@@ -1,4 +1,7 @@
 //! Vehicle logs (auv-log) to numpy: the converted table, its report, and the topics of a log.
+// auv-log's errors carry their context as values and occur once per call, never in a loop: their
+// size costs nothing measurable (the same allowance as in auv-log itself).
+#![allow(clippy::result_large_err)]
 
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2};

@@ -292,11 +292,16 @@ fn print_identification(args: &Args, data: &[Experiment], id: &Identification) {
         if oe.free[j] {
             let (lo, hi) = oe.ci95[j];
             println!(
-                "{:>8} {:>14.6} {:>12.3e} {:>30}",
+                "{:>8} {:>14.6} {:>12.3e} {:>30}{}",
                 oe.param_names[j],
                 oe.params[j],
                 oe.std_errors[j],
-                format!("[{lo:.6}, {hi:.6}]")
+                format!("[{lo:.6}, {hi:.6}]"),
+                if oe.at_bound.contains(&oe.param_names[j]) {
+                    "  AT BOUND"
+                } else {
+                    ""
+                }
             );
         } else {
             println!(
@@ -304,6 +309,12 @@ fn print_identification(args: &Args, data: &[Experiment], id: &Identification) {
                 oe.param_names[j], oe.params[j], "fixed", ""
             );
         }
+    }
+    for name in &oe.at_bound {
+        let v = oe.param(name).unwrap_or(f64::NAN);
+        println!(
+            "note: {name} = {v} is at a bound of the parameter: the data drive it past the bound, so the bound, not the data, set it, and its std error and interval do not hold; check the model (a missing effect, a sign or direction held fixed), or hold it with --fixed {name}"
+        );
     }
     println!();
     let on = if id.held_out {
@@ -411,6 +422,7 @@ fn drag(args: &Args) -> CliResult {
         termination: None,
         samples: samples.len(),
         validated_on: "training".into(),
+        at_bound: Vec::new(),
     };
     let mut toml_out = String::from(
         "# Drag laws F = d1 v + d2 |v| v + c (N, m/s) identified by auv ident, d1, d2 >= 0\n",
@@ -445,6 +457,11 @@ fn drag(args: &Args) -> CliResult {
         };
         let yhat: Vec<f64> = pts.iter().map(|p| fit.force(p.0)).collect();
         let y: Vec<f64> = pts.iter().map(|p| p.1).collect();
+        for (k, n) in ["d1", "d2"].into_iter().enumerate() {
+            if fit.at_bound[k] {
+                report.at_bound.push(format!("{prefix}{n}"));
+            }
+        }
         for (k, (n, v)) in [("d1", fit.d1), ("d2", fit.d2), ("c", fit.c)]
             .into_iter()
             .enumerate()

@@ -16,6 +16,7 @@ use auv_core::scenario::build::STATE_NAMES;
 use auv_core::trim::trim_straight;
 use auv_core::vehicle::{Vehicle, idx};
 use nalgebra::{Complex, DMatrix};
+use std::collections::BTreeMap;
 use std::path::Path;
 
 /// One-line help.
@@ -71,16 +72,57 @@ fn print_matrix(title: &str, m: &DMatrix<f64>, rows: &[String], cols: &[String])
     println!();
 }
 
-fn mode_json(m: &Mode) -> serde_json::Value {
-    serde_json::json!({
-        "re": m.eigenvalue.re,
-        "im": m.eigenvalue.im,
-        "natural_frequency_rad_s": m.natural_frequency_rad_s,
-        "damping_ratio": m.damping_ratio,
-        "time_constant_secs": if m.time_constant_secs.is_finite() { Some(m.time_constant_secs) } else { None },
-        "stable": m.is_stable(),
-        "integrator": m.is_integrator(),
-    })
+/// The `--json` report. Serialized through [`crate::output::json::to_report_json`], so a
+/// non-finite number (a trim that did not converge, an eigenvalue of a singular system) is
+/// written as `null` and listed under `non_finite`, as in the other reports.
+#[derive(serde::Serialize)]
+struct LinearizeJson<'a> {
+    vehicle: &'a str,
+    speed_mps: f64,
+    trim: TrimJson,
+    states: &'a [String],
+    inputs: &'a [String],
+    #[serde(rename = "A")]
+    a: Vec<Vec<f64>>,
+    #[serde(rename = "B")]
+    b: Vec<Vec<f64>>,
+    modes: Vec<ModeJson>,
+}
+
+#[derive(serde::Serialize)]
+struct TrimJson {
+    state: BTreeMap<String, f64>,
+    input: BTreeMap<String, f64>,
+    residual: f64,
+    iterations: usize,
+}
+
+#[derive(serde::Serialize)]
+struct ModeJson {
+    re: f64,
+    im: f64,
+    natural_frequency_rad_s: f64,
+    /// `null` for a real mode (no oscillation, no damping ratio).
+    damping_ratio: Option<f64>,
+    /// `null` for a mode without a time constant (an integrator, an undamped oscillation).
+    time_constant_secs: Option<f64>,
+    stable: bool,
+    integrator: bool,
+}
+
+fn mode_json(m: &Mode) -> ModeJson {
+    ModeJson {
+        re: m.eigenvalue.re,
+        im: m.eigenvalue.im,
+        natural_frequency_rad_s: m.natural_frequency_rad_s,
+        damping_ratio: m.damping_ratio,
+        time_constant_secs: m
+            .time_constant_secs
+            .is_finite()
+            .then_some(m.time_constant_secs),
+        stable: m.is_stable(),
+        integrator: m.is_integrator(),
+    }
 }
 
 /// Runs `auv linearize`.
@@ -137,25 +179,29 @@ pub fn execute(args: Args) -> CliResult {
                 .map(|i| m.row(i).iter().copied().collect())
                 .collect()
         };
-        let v = serde_json::json!({
-            "vehicle": params.name,
-            "speed_mps": args.speed,
-            "trim": {
-                "state": states.iter().zip(trim.x.iter()).map(|(k, v)| (k.clone(), serde_json::Value::from(*v))).collect::<serde_json::Map<_, _>>(),
-                "input": names.iter().zip(trim.u.iter()).map(|(k, v)| (k.clone(), serde_json::Value::from(*v))).collect::<serde_json::Map<_, _>>(),
-                "residual": trim.report.residual,
-                "iterations": trim.report.iterations,
+        let pairs = |keys: &[String], vals: &[f64]| -> BTreeMap<String, f64> {
+            keys.iter().cloned().zip(vals.iter().copied()).collect()
+        };
+        let report = LinearizeJson {
+            vehicle: &params.name,
+            speed_mps: args.speed,
+            trim: TrimJson {
+                state: pairs(&states, trim.x.as_slice()),
+                input: pairs(&names, trim.u.as_slice()),
+                residual: trim.report.residual,
+                iterations: trim.report.iterations,
             },
-            "states": states,
-            "inputs": names,
-            "A": rows(&am),
-            "B": rows(&bm),
-            "modes": modes.iter().map(mode_json).collect::<Vec<_>>(),
-        });
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&v).map_err(anyhow::Error::from)?
-        );
+            states: &states,
+            inputs: &names,
+            a: rows(&am),
+            b: rows(&bm),
+            modes: modes.iter().map(mode_json).collect(),
+        };
+        let (text, non_finite) = crate::output::json::to_report_json(&report)?;
+        print!("{text}");
+        if let Some(n) = crate::output::json::note(Path::new("the --json report"), &non_finite) {
+            eprintln!("{n}");
+        }
         return Ok(());
     }
     println!(

@@ -139,8 +139,9 @@ fn read_map(path: &Path) -> CliResult<(Map, Source)> {
     Ok((map, src))
 }
 
-/// Converts one experiment's logs: with the map, or with auv's own MCAP map.
-fn convert(logs: &[LogPath], map: Option<&Path>, rate: Option<f64>) -> CliResult<Table> {
+/// Converts one experiment's logs, as `auv log convert` does: with the map file, or without
+/// one with auv's own MCAP map; every error rendered as the command reports it.
+pub fn convert(logs: &[LogPath], map: Option<&Path>, rate: Option<f64>) -> CliResult<Table> {
     let opts = Options { rate_hz: rate };
     if let Some(r) = rate
         && !(r > 0.0 && r.is_finite())

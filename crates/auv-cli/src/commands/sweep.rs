@@ -34,6 +34,9 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
+mod summary;
+pub use summary::{Done, read_done, reorder_summary};
+
 /// One-line help.
 pub const ABOUT: &str =
     "Monte Carlo sweep of a scenario: dispersed parameters, per-run metrics, summary CSV";
@@ -125,127 +128,11 @@ fn row(o: &RunOutcome) -> String {
     }
     line.push(',');
     if let Some(r) = &o.failure {
-        push_text(&mut line, r);
+        // One row is one line (a resume reads the summary a line at a time).
+        push_text(&mut line, &r.replace(['\n', '\r'], " "));
     }
     line.push('\n');
     line
-}
-
-/// The runs a summary already holds: their indices, sorted (memory in proportion to the
-/// rows on disk, not to `--runs`).
-#[derive(Debug, Default, Clone, PartialEq)]
-pub struct Done(Vec<u64>);
-
-impl Done {
-    /// Whether run `i` is done.
-    pub fn contains(&self, i: u64) -> bool {
-        self.0.binary_search(&i).is_ok()
-    }
-
-    /// Number of runs done.
-    pub fn count(&self) -> u64 {
-        self.0.len() as u64
-    }
-}
-
-/// Which runs below `runs` a summary file already holds; drops a torn last line (no
-/// newline) from the file. Reads the file streaming, a line at a time, keeping only the run
-/// index of each line (a line of any length costs no memory).
-pub fn read_done(path: &Path, expected_header: &str, runs: u64) -> CliResult<Done> {
-    use std::io::BufRead;
-    let f = OpenOptions::new()
-        .read(true)
-        .write(true)
-        .open(path)
-        .with_context(|| format!("cannot open {}", path.display()))?;
-    let mut r = std::io::BufReader::with_capacity(1 << 16, &f);
-    let mut offset: u64 = 0;
-    let mut line_no = 0usize;
-    let mut head = Vec::new();
-    let mut done = Vec::new();
-    loop {
-        // One line: its first field (up to 24 bytes kept), whether it ended in '\n'.
-        let start = offset;
-        let mut first = Vec::new();
-        let mut in_first = true;
-        let mut ended = false;
-        let keep_head = line_no == 0;
-        loop {
-            let buf = r.fill_buf().with_context(|| format!("cannot read {}", path.display()))?;
-            if buf.is_empty() {
-                break;
-            }
-            let (n, nl) = match buf.iter().position(|&b| b == b'\n') {
-                Some(i) => (i + 1, true),
-                None => (buf.len(), false),
-            };
-            let piece = &buf[..n - usize::from(nl)];
-            if keep_head {
-                if head.len() <= expected_header.len() {
-                    head.extend_from_slice(&piece[..piece.len().min(expected_header.len() + 1)]);
-                }
-            } else if in_first {
-                let upto = piece.iter().position(|&b| b == b',');
-                let part = &piece[..upto.unwrap_or(piece.len())];
-                if first.len() < 24 {
-                    first.extend_from_slice(&part[..part.len().min(24 - first.len())]);
-                }
-                in_first = upto.is_none();
-            }
-            r.consume(n);
-            offset += n as u64;
-            if nl {
-                ended = true;
-                break;
-            }
-        }
-        if offset == start {
-            break; // end of file
-        }
-        if !ended {
-            // A torn last line (a hard kill while appending): drop it.
-            drop(r);
-            f.set_len(start)?;
-            f.sync_all()?;
-            break;
-        }
-        line_no += 1;
-        if keep_head {
-            head.push(b'\n');
-            if head != expected_header.as_bytes() {
-                return Err(Diagnostic::new(
-                    path,
-                    "this summary was written by a different sweep (its columns differ)",
-                )
-                .expected(format!("the header {}", expected_header.trim_end()))
-                .help("run without --resume into a new directory")
-                .into());
-            }
-            continue;
-        }
-        match std::str::from_utf8(&first).ok().and_then(|s| s.parse::<u64>().ok()) {
-            Some(i) if i < runs => done.push(i),
-            Some(_) => {}
-            None => {
-                return Err(Diagnostic::new(
-                    path,
-                    format!("line {line_no} is not a summary row (it does not start with a run number)"),
-                )
-                .expected("rows `run,status,...` as this sweep writes them")
-                .help("remove the line, or start the sweep again in a new directory")
-                .into());
-            }
-        }
-    }
-    if line_no == 0 {
-        return Err(Diagnostic::new(path, "the summary has no header line")
-            .expected(format!("the header {}", expected_header.trim_end()))
-            .help("run without --resume into a new directory")
-            .into());
-    }
-    done.sort_unstable();
-    done.dedup();
-    Ok(Done(done))
 }
 
 /// Refuses, before anything is written, a sweep that cannot fit: runs of more than
@@ -258,13 +145,18 @@ fn check_room(
     traj: Option<Format>,
     dir: &Path,
     todo: u64,
+    copy_bytes: u64,
 ) -> CliResult {
     use crate::output::space::{available_bytes, human, trajectory_bytes};
     let nominal = loaded.scenario()?;
     // A summary row: every column as a 24-character number at most, the reason aside.
     let row_bytes = 24.0 * (3 + plan.dispersed.len() + plan.metrics.len()) as f64;
-    let mut need = row_bytes * todo as f64;
-    let mut what = format!("{todo} summary rows");
+    let mut need = row_bytes * todo as f64 + copy_bytes as f64;
+    let mut what = if copy_bytes > 0 {
+        format!("{todo} summary rows and a copy of the summary (to put it in run order)")
+    } else {
+        format!("{todo} summary rows")
+    };
     // Every sample of every run goes through the metrics (and to the trajectory).
     nominal
         .check_samples(args.max_samples)
@@ -514,7 +406,14 @@ pub fn execute(args: Args) -> CliResult {
             Format::Mcap
         }
     });
-    check_room(&args, &loaded, &plan, traj, &dir, runs - already)?;
+    // A resume that fills gaps puts the summary back in run order at the end: a copy of it.
+    let reorder = args.resume && !done.is_prefix();
+    let copy_bytes = if reorder {
+        std::fs::metadata(&summary_path).map_or(0, |m| m.len())
+    } else {
+        0
+    };
+    check_room(&args, &loaded, &plan, traj, &dir, runs - already, copy_bytes)?;
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let runs_dir = dir.join("runs");
     if traj.is_some() {
@@ -731,6 +630,17 @@ pub fn execute(args: Args) -> CliResult {
         return Err(CliError::Other(
             e.context(format!("sweep in {}", dir.display())),
         ));
+    }
+    drop(summary);
+    if reorder {
+        // The rows this resume appended fill gaps: the summary becomes what an uninterrupted
+        // sweep writes (byte for byte once complete), atomically.
+        reorder_summary(&summary_path).map_err(|e| {
+            CliError::Other(e.context(format!(
+                "cannot put {} in run order (its rows are all there; `--resume` tries again)",
+                summary_path.display()
+            )))
+        })?;
     }
     let total = already + completed;
     if interrupt::requested() && total < runs {

@@ -21,7 +21,7 @@ from auv._auv import (
     VehicleError,
     __version__,
 )
-from auv._ident import Diagnosis, Identification, diagnose, identify
+from auv._ident import AtBoundWarning, Diagnosis, Identification, diagnose, identify
 from auv._linear import Linearization, linearize
 from auv._log import inspect_log, read_log
 from auv._scenario import Scenario, load_scenario, simulate
@@ -30,6 +30,7 @@ from auv._vehicle import Vehicle, load_vehicle, shipped_vehicles
 from auv import dask  # noqa: E402  (distributed sweeps; imports Dask only when used)
 
 __all__ = [
+    "AtBoundWarning",
     "AuvError",
     "DataError",
     "Diagnosis",

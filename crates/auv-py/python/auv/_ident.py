@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import warnings
 from dataclasses import dataclass, field
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Union
 
@@ -13,6 +14,10 @@ from auv import _auv
 from auv._frames import columns_of
 
 DataLike = Union[str, "os.PathLike[str]", Mapping[str, Any], Any]
+
+
+class AtBoundWarning(UserWarning):
+    """A fitted parameter ended at one of its bounds (``Identification.at_bound``)."""
 
 
 def _experiment(data: DataLike, name: str, rename: Mapping[str, str], units: Mapping[str, str]):
@@ -119,6 +124,9 @@ class Identification:
     start_method: str
     held_out: bool
     traces: List[Trace] = field(repr=False)
+    #: The parameters that ended at one of their bounds (the bound, not the data, set them,
+    #: and their ``std_errors`` do not hold there); ``identify`` also warns about each.
+    at_bound: List[str] = field(default_factory=list)
 
     def to_dict(self) -> Dict[str, Any]:
         """The JSON report, as ``auv ident --json`` writes it."""
@@ -273,6 +281,15 @@ def identify(
     )
     rep = json.loads(report_json)
     traces = [_trace(n, t, list(o), m, {"model": s}) for (n, t, o, m, s) in runs]
+    at_bound = list(rep.get("at_bound", []))
+    for name in at_bound:
+        warnings.warn(
+            f"{name} = {rep['params'][name]} is at a bound of the parameter: the data drive it "
+            "past the bound, so the bound, not the data, set it, and its std error does not hold; "
+            f"check the model, or hold it with fixed=[{name!r}]",
+            AtBoundWarning,
+            stacklevel=2,
+        )
     return Identification(
         model=rep["model"],
         params=dict(rep["params"]),
@@ -283,6 +300,7 @@ def identify(
         start_method=start_method,
         held_out=held_out,
         traces=traces,
+        at_bound=at_bound,
     )
 
 
