@@ -222,6 +222,8 @@ fn bounds_hold_and_fixed_parameters_stay() {
     )
     .unwrap();
     assert_eq!(rep.param("b1"), Some(0.2));
+    // ... and is reported as set by the bound, not by the data.
+    assert_eq!(rep.at_bound, ["b1"]);
     // Fixing a22 at a wrong value keeps it there and reports no standard error for it.
     let model = steering_model(std::slice::from_ref(&exp));
     let mut start = truth.params().to_vec();
@@ -234,6 +236,8 @@ fn bounds_hold_and_fixed_parameters_stay() {
     assert_eq!(rep.param("a22"), Some(-1.4));
     assert_eq!(rep.std_error("a22"), Some(0.0));
     assert!(!rep.free[3] && rep.covariance.nrows() == 5);
+    // No bound was reached (a fixed parameter is not "at a bound").
+    assert!(rep.at_bound.is_empty(), "{:?}", rep.at_bound);
 }
 
 /// Exact sensitivities (forward sensitivity equations on dual numbers) against central

@@ -246,3 +246,74 @@ pub fn reorder_summary(path: &Path) -> anyhow::Result<bool> {
     out.commit()?;
     Ok(true)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const HEADER: &str = "run,status,x_final,reason\n";
+
+    fn row(i: u64) -> String {
+        // A reason with a comma in quotes: only the first field is the run index.
+        format!("{i},ok,{}.5,\"a, b\"\n", i * 3)
+    }
+
+    fn file_of(runs: &[u64]) -> String {
+        let mut s = String::from(HEADER);
+        for &i in runs {
+            s.push_str(&row(i));
+        }
+        s
+    }
+
+    #[test]
+    fn a_summary_with_gaps_filled_by_a_resume_becomes_the_uninterrupted_one() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("summary.csv");
+        // The first invocation stopped with runs 3, 4 and 8 missing (it had also written
+        // the runs that finished after the first gap): not a prefix, so the resume that
+        // appends them reorders.
+        std::fs::write(&p, file_of(&[0, 1, 2, 5, 6, 7, 9])).unwrap();
+        let Ok(done) = read_done(&p, HEADER, 10) else {
+            panic!("read_done refused a valid summary")
+        };
+        assert_eq!(done.count(), 7);
+        assert!(!done.is_prefix(), "runs 3, 4 and 8 are missing");
+        assert!(!done.contains(3) && done.contains(9));
+        std::fs::write(&p, file_of(&[0, 1, 2, 5, 6, 7, 9, 3, 4, 8])).unwrap();
+        assert!(reorder_summary(&p).unwrap(), "the file was rewritten");
+        let want = file_of(&(0..10).collect::<Vec<_>>());
+        assert_eq!(std::fs::read_to_string(&p).unwrap(), want);
+        // Already in order: left alone.
+        assert!(!reorder_summary(&p).unwrap());
+        assert_eq!(std::fs::read_to_string(&p).unwrap(), want);
+        // No temporary file is left beside it.
+        let names: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(names, ["summary.csv"]);
+    }
+
+    #[test]
+    fn an_in_order_prefix_needs_no_reordering_and_a_torn_last_line_is_dropped() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("summary.csv");
+        let mut text = file_of(&[0, 1, 2, 3]);
+        text.push_str("4,ok,12"); // a hard kill in the middle of an append
+        std::fs::write(&p, &text).unwrap();
+        let Ok(done) = read_done(&p, HEADER, 10) else {
+            panic!("read_done refused a valid summary")
+        };
+        assert_eq!(done.count(), 4);
+        assert!(done.is_prefix());
+        assert!((0..4).all(|i| done.contains(i)) && !done.contains(4));
+        assert_eq!(std::fs::read_to_string(&p).unwrap(), file_of(&[0, 1, 2, 3]));
+        // A gap at the start is not a prefix.
+        std::fs::write(&p, file_of(&[1, 2])).unwrap();
+        let Ok(done) = read_done(&p, HEADER, 10) else {
+            panic!("read_done refused a valid summary")
+        };
+        assert!(!done.is_prefix());
+    }
+}
