@@ -57,8 +57,9 @@ pub struct OeParams {
     pub gradient_tolerance: f64,
     /// Initial Levenberg-Marquardt damping, relative to `diag(J^T J)`.
     pub lambda_init: f64,
-    /// Estimate the initial values of the measured states of each experiment (else they are
-    /// the first measured samples).
+    /// Estimate the initial values of the measured states of each experiment, and of the
+    /// rates it does not log whose angle it does (else they are the first measured samples,
+    /// and the angle's slope: [`crate::sim::initial_state`]).
     pub estimate_initial_state: bool,
     /// Channel weights.
     pub weights: Weights,
@@ -159,6 +160,10 @@ pub struct OeReport {
     pub termination: TerminationReason,
     /// Right-hand side evaluations of the augmented systems, all simulations together.
     pub rhs_evals: u64,
+    /// The free parameters that ended at one of their bounds (names, model order): the data
+    /// drive them beyond it, so the bound, not the data, set their value, and their standard
+    /// errors and intervals (from the unconstrained Jacobian) do not hold there.
+    pub at_bound: Vec<String>,
 }
 
 impl OeReport {
@@ -319,9 +324,18 @@ impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
             }
             let x0_base = sim::initial_state(model, exp, &theta);
             let states = model.states();
+            // The measured states, and a rate the experiment does not log whose angle it
+            // does (the heading's slope is the yaw rate: observable through the angle).
+            let observed = |s: &String| outputs.contains(s) && exp.valid_count(s) > 0;
             let x0_free: Vec<usize> = if params.estimate_initial_state {
                 (0..d.nx)
-                    .filter(|&i| outputs.contains(&states[i]) && exp.valid_count(&states[i]) > 0)
+                    .filter(|&i| {
+                        let s = &states[i];
+                        observed(s)
+                            || (exp.valid_count(s) == 0
+                                && crate::rates::pose_of_rate(&states, s)
+                                    .is_some_and(|p| observed(&p.to_string())))
+                    })
                     .collect()
             } else {
                 Vec::new()
@@ -728,6 +742,13 @@ impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
             })
             .collect();
         let noise_std = self.residual_sigma();
+        let at_bound = self
+            .free
+            .iter()
+            .enumerate()
+            .filter(|&(k, &j)| at_a_bound(theta[j], self.lower[k], self.upper[k]))
+            .map(|(_, &j)| self.specs[j].name.clone())
+            .collect();
         Ok(OeReport {
             model: self.model.name(),
             param_names: self.specs.iter().map(|s| s.name.clone()).collect(),
@@ -746,8 +767,17 @@ impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
             iterations: self.records,
             termination: self.done.unwrap_or(TerminationReason::MaxIterations),
             rhs_evals: self.rhs_evals,
+            at_bound,
         })
     }
+}
+
+/// True when `v` is at the finite bound `lower` or `upper` (the projection puts a parameter
+/// driven past a bound exactly on it; 1e-9 of the bound's size, at least 1e-9, allows for a
+/// step that stopped a rounding error short).
+fn at_a_bound(v: f64, lower: f64, upper: f64) -> bool {
+    let near = |b: f64| b.is_finite() && (v - b).abs() <= 1e-9 * b.abs().max(1.0);
+    near(lower) || near(upper)
 }
 
 /// Fits `model` to `experiments` by output error from `start` (model parameter order).

@@ -1,5 +1,5 @@
 //! `auv ident DATA.csv --model M [--validate V.csv] [-o fitted.toml] [--json report.json]
-//! [--plot fit.svg]`: identify a model from logged data (FORMATS.md CSV) and print its
+//! [--plot fit.svg|fit.png]`: identify a model from logged data (FORMATS.md CSV) and print its
 //! parameters with 95% intervals, the fit per channel and the residual whiteness verdict.
 //!
 //! Models: `steering`, `diving`, `speed`, `dof:<axis>`, `lateral`, `longitudinal` (output
@@ -14,7 +14,6 @@ use auv_ident::data::{CsvOptions, Experiment};
 use auv_ident::drag::{DragFit, fit_drag, parse_drag_csv, quadratic_fit, select};
 use auv_ident::identify::{IdentOptions, Identification, Start, identify};
 use auv_ident::oe::OeParams;
-use auv_ident::plot::{Panel, fit_svg};
 use auv_ident::report::{IdentReport, OrderedMap};
 use std::path::{Path, PathBuf};
 
@@ -50,7 +49,8 @@ pub struct Args {
     /// Write the identification report (JSON, FORMATS.md).
     #[arg(long)]
     pub json: Option<PathBuf>,
-    /// Write an SVG plot of measured against simulated (validation data).
+    /// Write a plot of measured against simulated on the validation data, with residuals and
+    /// their autocorrelation (`.svg` or `.png`, by the extension).
     #[arg(long)]
     pub plot: Option<PathBuf>,
     /// Read DATA (and --validate) as vehicle logs with this map file (docs/logs.md): each
@@ -95,7 +95,17 @@ pub fn execute(args: Args) -> CliResult {
                 .expected("COLUMN=UNIT with UNIT deg or rpm")
         })?;
     }
+    let plot_format = args
+        .plot
+        .as_deref()
+        .map(|p| crate::plot::Format::of(p, "--plot"))
+        .transpose()?;
     if args.model == "drag" {
+        if args.plot.is_some() {
+            return Err(Diagnostic::new("--plot", "`--model drag` has no plot")
+                .expected("--plot with a dynamic model (steering, diving, speed, ...)")
+                .into());
+        }
         return drag(&args);
     }
     let data = read_all(&args.data, &opts, args.map.as_deref())?;
@@ -177,8 +187,10 @@ pub fn execute(args: Args) -> CliResult {
         write_atomic(p, text.as_bytes())?;
         println!("fitted model written to {}", p.display());
     }
-    if let Some(p) = &args.plot {
-        write_atomic(p, plot(&id).as_bytes())?;
+    if let (Some(p), Some(format)) = (&args.plot, plot_format) {
+        let fig = crate::plot::from::identification(&id)
+            .ok_or_else(|| anyhow::anyhow!("no validation data to plot"))?;
+        crate::plot::write(&fig, p, format)?;
         println!("plot written to {}", p.display());
     }
     Ok(())
@@ -292,11 +304,16 @@ fn print_identification(args: &Args, data: &[Experiment], id: &Identification) {
         if oe.free[j] {
             let (lo, hi) = oe.ci95[j];
             println!(
-                "{:>8} {:>14.6} {:>12.3e} {:>30}",
+                "{:>8} {:>14.6} {:>12.3e} {:>30}{}",
                 oe.param_names[j],
                 oe.params[j],
                 oe.std_errors[j],
-                format!("[{lo:.6}, {hi:.6}]")
+                format!("[{lo:.6}, {hi:.6}]"),
+                if oe.at_bound.contains(&oe.param_names[j]) {
+                    "  AT BOUND"
+                } else {
+                    ""
+                }
             );
         } else {
             println!(
@@ -304,6 +321,12 @@ fn print_identification(args: &Args, data: &[Experiment], id: &Identification) {
                 oe.param_names[j], oe.params[j], "fixed", ""
             );
         }
+    }
+    for name in &oe.at_bound {
+        let v = oe.param(name).unwrap_or(f64::NAN);
+        println!(
+            "note: {name} = {v} is at a bound of the parameter: the data drive it past the bound, so the bound, not the data, set it, and its std error and interval do not hold; check the model (a missing effect, a sign or direction held fixed), or hold it with --fixed {name}"
+        );
     }
     println!();
     let on = if id.held_out {
@@ -350,43 +373,6 @@ fn print_identification(args: &Args, data: &[Experiment], id: &Identification) {
     }
 }
 
-fn plot(id: &Identification) -> String {
-    let e = &id.validation_data[0];
-    let s = &id.validation.simulations[0];
-    let outs = &id.oe.output_names;
-    let sims: Vec<Vec<f64>> = (0..outs.len()).map(|c| s.output(c)).collect();
-    let mut panels = Vec::new();
-    for (c, name) in outs.iter().enumerate() {
-        if let Some(m) = e.channel(name) {
-            let fit = id
-                .validation
-                .channel(name)
-                .map(|v| v.fit_percent)
-                .unwrap_or(f64::NAN);
-            panels.push(Panel {
-                label: format!("{name}   fit {fit:.1}%"),
-                measured: m,
-                simulated: Some(&sims[c]),
-            });
-        }
-    }
-    let inputs = id.model.as_model().inputs();
-    for i in &inputs {
-        if let Some(u) = e.channel(i) {
-            panels.push(Panel {
-                label: format!("{i} (input)"),
-                measured: u,
-                simulated: None,
-            });
-        }
-    }
-    fit_svg(
-        &format!("{}: {} (measured vs simulated)", id.oe.model, e.name),
-        e.t(),
-        &panels,
-    )
-}
-
 /// `--model drag`: per axis (and direction) in the file, the unconstrained quadratic of
 /// seed 000 Table 8 and the physical fit with `d1, d2 >= 0`.
 fn drag(args: &Args) -> CliResult {
@@ -411,6 +397,7 @@ fn drag(args: &Args) -> CliResult {
         termination: None,
         samples: samples.len(),
         validated_on: "training".into(),
+        at_bound: Vec::new(),
     };
     let mut toml_out = String::from(
         "# Drag laws F = d1 v + d2 |v| v + c (N, m/s) identified by auv ident, d1, d2 >= 0\n",
@@ -445,6 +432,11 @@ fn drag(args: &Args) -> CliResult {
         };
         let yhat: Vec<f64> = pts.iter().map(|p| fit.force(p.0)).collect();
         let y: Vec<f64> = pts.iter().map(|p| p.1).collect();
+        for (k, n) in ["d1", "d2"].into_iter().enumerate() {
+            if fit.at_bound[k] {
+                report.at_bound.push(format!("{prefix}{n}"));
+            }
+        }
         for (k, (n, v)) in [("d1", fit.d1), ("d2", fit.d2), ("c", fit.c)]
             .into_iter()
             .enumerate()
