@@ -12,8 +12,8 @@ use crate::{Rng, Target, Verdict, corpus_dir, mutate::mutate, read_dir_files};
 use std::collections::VecDeque;
 use std::io::{BufReader, BufWriter, Read, Write};
 use std::path::{Path, PathBuf};
-use std::process::{Child, ChildStdin, Command, Stdio};
-use std::sync::mpsc::{self, Receiver, RecvTimeoutError};
+use std::process::{Child, Command, Stdio};
+use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -72,7 +72,10 @@ enum Status {
 
 struct Worker {
     child: Child,
-    stdin: BufWriter<ChildStdin>,
+    /// Cases to the thread that writes them to the worker's standard input: the parent
+    /// never blocks on a full pipe (a hung worker reads nothing, and 16 cases in flight
+    /// are more than a pipe holds), so it always gets to the time bound.
+    cases: Sender<Vec<u8>>,
     statuses: Receiver<Status>,
     stderr: Arc<Mutex<Vec<u8>>>,
 }
@@ -90,7 +93,20 @@ impl Worker {
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())
             .spawn()?;
-        let stdin = BufWriter::new(child.stdin.take().expect("piped"));
+        let mut stdin = BufWriter::new(child.stdin.take().expect("piped"));
+        let (cases, to_write) = mpsc::channel::<Vec<u8>>();
+        std::thread::spawn(move || {
+            // Ends when the worker is gone (a write fails) or the parent drops the sender.
+            for case in to_write {
+                let framed = stdin
+                    .write_all(&(case.len() as u32).to_le_bytes())
+                    .and_then(|()| stdin.write_all(&case))
+                    .and_then(|()| stdin.flush());
+                if framed.is_err() {
+                    break;
+                }
+            }
+        });
         let mut out = BufReader::new(child.stdout.take().expect("piped"));
         let (tx, statuses) = mpsc::channel();
         std::thread::spawn(move || {
@@ -131,16 +147,17 @@ impl Worker {
         });
         Ok(Self {
             child,
-            stdin,
+            cases,
             statuses,
             stderr,
         })
     }
 
+    /// Queues a case for the worker; an error when the worker is known to be gone.
     fn send(&mut self, case: &[u8]) -> std::io::Result<()> {
-        self.stdin.write_all(&(case.len() as u32).to_le_bytes())?;
-        self.stdin.write_all(case)?;
-        self.stdin.flush()
+        self.cases
+            .send(case.to_vec())
+            .map_err(|_| std::io::Error::from(std::io::ErrorKind::BrokenPipe))
     }
 
     /// Kills the worker; its exit status and the end of its standard error.
@@ -360,4 +377,62 @@ pub fn worker(target: &Target, memory_limit: u64) -> std::io::Result<()> {
 pub fn replay(target: &Target, case: &[u8]) -> Verdict {
     std::panic::catch_unwind(|| (target.run)(case))
         .unwrap_or_else(|e| Verdict::Finding(format!("panic: {:?}", e.downcast_ref::<String>())))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn big(_: &mut arbitrary::Unstructured<'_>) -> Vec<u8> {
+        vec![b'x'; 60_000]
+    }
+
+    fn never(_: &[u8]) -> Verdict {
+        Verdict::Accepted
+    }
+
+    #[test]
+    fn a_worker_that_never_answers_is_killed_and_reported() {
+        // A "worker" that reads nothing and never answers (as a worker stuck in its first
+        // case): the cases (60 kB each, 16 in flight: far more than a 64 kB pipe holds)
+        // cannot all be written to it, and the parent must still reach its time bound,
+        // kill it, report a hang, and move on. Three cases: three hangs of 0.3 s each.
+        let dir = tempfile::tempdir().unwrap();
+        let exe = dir.path().join("stuck-worker");
+        std::fs::write(&exe, "#!/bin/sh\nexec sleep 600\n").unwrap();
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(&exe, std::fs::Permissions::from_mode(0o755)).unwrap();
+        let target = Target {
+            name: "stuck-probe",
+            about: "a worker that never answers",
+            run: never,
+            generate: big,
+            dictionary: &[],
+        };
+        let opts = Options {
+            cases: 3,
+            timeout_secs: 0.3,
+            crash_dir: dir.path().join("crashes"),
+            max_len: 1 << 20,
+            ..Options::default()
+        };
+        let (tx, rx) = mpsc::channel();
+        let probe = exe.clone();
+        std::thread::spawn(move || {
+            let _ = tx.send(campaign(&probe, &target, &opts, |_| {}).map_err(|e| e.to_string()));
+        });
+        // 3 x 0.3 s plus spawning; 30 s means the parent is stuck (the old blocking write).
+        let report = rx
+            .recv_timeout(Duration::from_secs(30))
+            .expect("the campaign is stuck on a worker that never answers")
+            .unwrap();
+        assert_eq!(report.cases, 3, "{report:?}");
+        assert_eq!(report.findings.len(), 3, "{report:?}");
+        for (kind, msg, path) in &report.findings {
+            assert_eq!(kind, "hang", "{msg}");
+            assert!(msg.starts_with("no answer within 0.3 s"), "{msg}");
+            assert!(path.is_file(), "{}", path.display());
+        }
+        assert!(report.elapsed_secs < 10.0, "{report:?}");
+    }
 }

@@ -92,7 +92,9 @@ pub fn scalar_from_rep103(column: &str, v: f64) -> f64 {
 }
 
 /// Unwraps an angle series in place: each step between valid samples is taken in
-/// `(-pi, pi]`; NaN stays NaN.
+/// `(-pi, pi]`; NaN stays NaN. The whole turns are counted in one division, not a loop of
+/// `2 pi` steps, so a garbage angle (1e308 rad) costs as little as a good one; a step or
+/// offset too large to represent in `f64` is not applied (the sample keeps its value).
 pub fn unwrap(values: &mut [f64]) {
     use std::f64::consts::{PI, TAU};
     let mut prev: Option<f64> = None;
@@ -103,15 +105,18 @@ pub fn unwrap(values: &mut [f64]) {
         }
         let raw = *v;
         if let Some(p) = prev {
-            let mut d = raw + offset - p;
-            while d > PI {
-                offset -= TAU;
-                d -= TAU;
+            let d = raw + offset - p;
+            if d.is_finite() && !(d > -PI && d <= PI) {
+                // The turns k with d - k 2pi in (-pi, pi].
+                let turns = ((d - PI) / TAU).ceil();
+                let shifted = offset - turns * TAU;
+                if shifted.is_finite() {
+                    offset = shifted;
+                }
             }
-            while d <= -PI {
-                offset += TAU;
-                d += TAU;
-            }
+        }
+        if !(raw + offset).is_finite() {
+            offset = 0.0;
         }
         *v = raw + offset;
         prev = Some(*v);
@@ -163,5 +168,25 @@ mod tests {
         assert!((v[2] - (-2.9 + tau)).abs() < 1e-15);
         assert!(v[3].is_nan());
         assert!((v[4] - 3.1).abs() < 1e-15 && (v[5] - 2.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn unwrap_counts_many_turns_at_once() {
+        // Steps of 10.25 turns and -7 turns + 0.1 rad come back to their remainders (pi/2,
+        // 0.1 rad), to the rounding of numbers of ~70 rad (1e-14 rad).
+        let (tau, quarter) = (std::f64::consts::TAU, std::f64::consts::FRAC_PI_2);
+        let mut v = [0.2, 0.2 + 10.25 * tau, 0.2 + 3.25 * tau + 0.1];
+        unwrap(&mut v);
+        assert!((v[1] - (0.2 + quarter)).abs() < 1e-12, "{v:?}");
+        assert!((v[2] - (0.2 + quarter + 0.1)).abs() < 1e-12, "{v:?}");
+    }
+
+    #[test]
+    fn unwrap_of_garbage_angles_ends_and_stays_finite() {
+        // A fuzzed log's psi (tests/fuzz/regressions/log_mcap/psi_1e308_unwrap.mcap): the
+        // loop of 2 pi steps never ended on 1e308 (1e308 - 2 pi == 1e308).
+        let mut v = [1e308, -1.3e22, -4.9e35, 4.3e9, -1e308, f64::MAX];
+        unwrap(&mut v);
+        assert!(v.iter().all(|x| x.is_finite()), "{v:?}");
     }
 }
