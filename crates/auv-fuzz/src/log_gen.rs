@@ -134,15 +134,24 @@ fn value(u: &mut Unstructured<'_>) -> f64 {
     }
 }
 
+/// True with probability `num / den`; `otherwise` once the input is used up. (`ratio`
+/// itself says true on an empty input: `int_in_range` gives its lower bound, 1, when out of
+/// bytes, so every "1 in 12" lie was told once the 600 bytes of a case ran out, and most
+/// generated bags declared chunks of 4 GiB.)
+fn chance(u: &mut Unstructured<'_>, num: u8, den: u8, otherwise: bool) -> bool {
+    if u.is_empty() {
+        return otherwise;
+    }
+    u.ratio(num, den).unwrap_or(otherwise)
+}
+
 /// A length that mostly tells the truth, and now and then claims up to 4 Gi elements.
 fn lie(u: &mut Unstructured<'_>) -> Option<u32> {
-    u.ratio(1u8, 12u8)
-        .unwrap_or(false)
-        .then(|| match u.int_in_range(0..=2u8).unwrap_or(0) {
-            0 => u32::MAX,
-            1 => u.arbitrary::<u32>().unwrap_or(7),
-            _ => 1 << 28,
-        })
+    chance(u, 1, 12, false).then(|| match u.int_in_range(0..=2u8).unwrap_or(0) {
+        0 => u32::MAX,
+        1 => u.arbitrary::<u32>().unwrap_or(7),
+        _ => 1 << 28,
+    })
 }
 
 /// One message body of `ty` stamped `stamp_ns`.
@@ -158,7 +167,7 @@ fn encode(u: &mut Unstructured<'_>, ty: &MsgType, cdr: bool, stamp_ns: i64) -> V
                 let nsec = stamp_ns.rem_euclid(1_000_000_000) as u32;
                 e.u32(sec as u32);
                 // Now and then a nanosecond field beyond 1e9.
-                e.u32(if u.ratio(1u8, 20u8).unwrap_or(false) {
+                e.u32(if chance(u, 1, 20, false) {
                     u.arbitrary().unwrap_or(u32::MAX)
                 } else {
                     nsec
@@ -184,7 +193,7 @@ fn encode(u: &mut Unstructured<'_>, ty: &MsgType, cdr: bool, stamp_ns: i64) -> V
         }
     }
     let mut b = e.buf;
-    if u.ratio(1u8, 16u8).unwrap_or(false) {
+    if chance(u, 1, 16, false) {
         let cut = u.int_in_range(0..=b.len()).unwrap_or(0);
         b.truncate(cut);
     }
@@ -220,7 +229,7 @@ pub fn mcap_doc(u: &mut Unstructured<'_>) -> Vec<u8> {
     };
     let opts = mcap::WriteOptions::new()
         .compression(compression)
-        .use_chunks(u.ratio(3u8, 4u8).unwrap_or(true))
+        .use_chunks(chance(u, 3, 4, true))
         .chunk_size(Some(u.int_in_range(64..=4096u64).unwrap_or(1024)))
         .emit_summary_records(u.arbitrary().unwrap_or(true));
     let Ok(mut w) = opts.create(std::io::Cursor::new(Vec::new())) else {
@@ -230,7 +239,7 @@ pub fn mcap_doc(u: &mut Unstructured<'_>) -> Vec<u8> {
     let mut channels: Vec<(u16, Option<&MsgType>)> = Vec::new();
     let n_channels = u.int_in_range(1..=3usize).unwrap_or(1);
     for _ in 0..n_channels {
-        let json = u.ratio(1u8, 5u8).unwrap_or(false);
+        let json = chance(u, 1, 5, false);
         let r = if json {
             let schema = br#"{"type":"object","properties":{"t":{"type":"number"},"u":{"type":"number"},"psi":{"type":"number"},"n":{"type":"integer"}}}"#;
             w.add_schema("auv.State", "jsonschema", schema)
@@ -343,7 +352,7 @@ pub fn bag_doc(u: &mut Unstructured<'_>) -> Vec<u8> {
     let mut chunk_infos = Vec::new();
     // The bag header record is padded to 4096 bytes, as rosbag writes it, or (mostly, to keep
     // the cases small) to a few bytes past its fields.
-    let header_space: usize = if u.ratio(1u8, 4u8).unwrap_or(false) {
+    let header_space: usize = if chance(u, 1, 4, false) {
         4096
     } else {
         u.int_in_range(100..=160usize).unwrap_or(128)
@@ -353,7 +362,7 @@ pub fn bag_doc(u: &mut Unstructured<'_>) -> Vec<u8> {
     let mut written_conns = false;
     for (c, part) in ts.chunks(per_chunk).enumerate().take(n_chunks) {
         let mut inner = Vec::new();
-        if !written_conns || u.ratio(1u8, 3u8).unwrap_or(false) {
+        if !written_conns || chance(u, 1, 3, false) {
             for cr in &conns {
                 inner.extend(conn_record(cr));
             }
@@ -470,14 +479,14 @@ pub fn topic_csv_doc(u: &mut Unstructured<'_>) -> Vec<u8> {
             .iter()
             .map(|&h| match h {
                 "%time" | "field.header.stamp" => {
-                    if u.ratio(1u8, 10u8).unwrap_or(false) {
+                    if chance(u, 1, 10, false) {
                         number(u)
                     } else {
                         t.to_string()
                     }
                 }
                 "field.header.frame_id" => "odom".into(),
-                _ if u.ratio(1u8, 10u8).unwrap_or(false) => String::new(),
+                _ if chance(u, 1, 10, false) => String::new(),
                 _ => number(u),
             })
             .collect();
@@ -490,6 +499,15 @@ pub fn topic_csv_doc(u: &mut Unstructured<'_>) -> Vec<u8> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_used_up_input_tells_no_lies() {
+        // Out of bytes, `ratio(1, 12)` says true; the generators' chances must not.
+        let mut u = Unstructured::new(&[]);
+        assert!(u.ratio(1u8, 12u8).unwrap());
+        assert!(!chance(&mut u, 1, 12, false));
+        assert_eq!(lie(&mut u), None);
+    }
 
     /// The generated files are what they claim to be: the readers take most of them.
     #[test]
