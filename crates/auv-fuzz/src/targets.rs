@@ -301,9 +301,13 @@ const SUMMARY_TOKENS: &[&str] = &[
 
 /// The scratch directory of the process `pid` (`/dev/shm/auv-fuzz-PID`, in memory where
 /// there is a tmpfs: the summary and log targets write a file per case). The parent of a
-/// campaign removes its workers' directories when they end, killed or not.
+/// campaign removes its workers' directories when they end, killed or not. The environment
+/// variable `AUV_FUZZ_SCRATCH` puts them in another directory (the tests give each campaign
+/// its own, to check that exactly its workers' directories went away).
 pub fn scratch_dir(pid: u32) -> PathBuf {
-    let tmp = if Path::new("/dev/shm").is_dir() {
+    let tmp = if let Some(d) = std::env::var_os("AUV_FUZZ_SCRATCH") {
+        PathBuf::from(d)
+    } else if Path::new("/dev/shm").is_dir() {
         PathBuf::from("/dev/shm")
     } else {
         std::env::temp_dir()

@@ -21,12 +21,15 @@ fn remove_scratch() {
 #[test]
 fn every_target_survives_a_short_campaign() {
     let crashes = tempfile::tempdir().unwrap();
+    let scratch = tempfile::tempdir_in(auv_fuzz::targets::scratch_dir(0).parent().unwrap())
+        .unwrap_or_else(|_| tempfile::tempdir().unwrap());
     for t in TARGETS {
         let out = Command::new(env!("CARGO_BIN_EXE_auv-fuzz"))
             .args(["--seconds", SECONDS, "--cases", "1000000", "--seed", "16"])
             .arg("--crash-dir")
             .arg(crashes.path())
             .arg(t.name)
+            .env("AUV_FUZZ_SCRATCH", scratch.path())
             .output()
             .unwrap();
         let stdout = String::from_utf8_lossy(&out.stdout);
@@ -57,19 +60,10 @@ fn every_target_survives_a_short_campaign() {
         assert_eq!(findings, 0, "{line}");
         assert_eq!(cases, accepted + rejected, "{line}");
     }
-    // The workers' scratch directories went with them.
-    let left: Vec<_> = std::fs::read_dir("/dev/shm")
-        .map(|rd| {
-            rd.flatten()
-                .map(|e| e.file_name().to_string_lossy().into_owned())
-                .filter(|n| n.starts_with("auv-fuzz-"))
-                .filter(|n| {
-                    n.trim_start_matches("auv-fuzz-")
-                        .parse::<u32>()
-                        .is_ok_and(|pid| !std::path::Path::new(&format!("/proc/{pid}")).exists())
-                })
-                .collect()
-        })
+    // The workers' scratch directories went with them (the campaigns' own: other
+    // processes' leftovers in /dev/shm are not this test's business).
+    let left: Vec<_> = std::fs::read_dir(scratch.path())
+        .map(|rd| rd.flatten().map(|e| e.file_name()).collect())
         .unwrap_or_default();
     assert!(
         left.is_empty(),
