@@ -729,10 +729,31 @@ fn finish(b: &Builder, col: Collector, opts: &Options) -> Result<Table> {
         Some("absolute") => 0,
         _ => rows.first().copied().unwrap_or(0),
     };
-    let t_secs = rows
+    let t_secs: Vec<f64> = rows
         .iter()
         .map(|&t| ns_to_secs(t.saturating_sub(t0)))
         .collect();
+    if t_secs.len() == 1 && !t_secs[0].is_finite() {
+        return Err(Error::BadTimeBase {
+            base,
+            row: 0,
+            next: 0,
+            t_secs: t_secs[0],
+            t_next_secs: t_secs[0],
+        });
+    }
+    if let Some(k) = t_secs
+        .windows(2)
+        .position(|w| !(w[0].is_finite() && w[1].is_finite() && w[1] > w[0]))
+    {
+        return Err(Error::BadTimeBase {
+            base,
+            row: k,
+            next: k + 1,
+            t_secs: t_secs[k],
+            t_next_secs: t_secs[k + 1],
+        });
+    }
     Ok(Table {
         names,
         t_secs,

@@ -151,6 +151,25 @@ pub enum Error {
         /// The spans.
         detail: String,
     },
+    /// Two rows of the time base are not distinct in seconds (stamps a few ns apart far from
+    /// the origin, or a span beyond the 64-bit nanosecond range).
+    #[error(
+        "the time base ({base}) has rows {row} and {next} at t = {t_secs} s and {t_next_secs} s: \
+         not increasing in seconds (stamps spanning more than 292 years, or closer than the \
+         resolution of a double at that time); set [time] rate_hz or check the stamps"
+    )]
+    BadTimeBase {
+        /// How the time base was chosen.
+        base: String,
+        /// 0-based row.
+        row: usize,
+        /// The next row.
+        next: usize,
+        /// Its time, s.
+        t_secs: f64,
+        /// The next row's time, s.
+        t_next_secs: f64,
+    },
 }
 
 impl Error {

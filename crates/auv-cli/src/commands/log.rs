@@ -362,7 +362,7 @@ pub fn log_error(e: LogError, map: Option<&Source>) -> CliError {
             }
             d
         }
-        LogError::NoMessages { .. } | LogError::NoOverlap { .. } => {
+        LogError::NoMessages { .. } | LogError::NoOverlap { .. } | LogError::BadTimeBase { .. } => {
             Diagnostic::new(&map_path, e.to_string())
         }
         other => {

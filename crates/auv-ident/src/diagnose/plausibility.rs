@@ -409,7 +409,8 @@ mod tests {
         // Issue 13's three-effect record: stable, the steady gains' signs right, and a mode
         // at -226 1/s (trace -225.8, det 138).
         let degenerate = [-229.7, -412.7, 2.525, 3.935, -116.8, 0.571];
-        let p = check("steering", &m, &degenerate, &se, &[], Some(&reference));
+        let two_hz = [Experiment::new("2 Hz", (0..20).map(|k| 0.5 * k as f64).collect()).unwrap()];
+        let p = check("steering", &m, &degenerate, &se, &two_hz, Some(&reference));
         assert!(
             !p.passed && p.problems.iter().any(|s| s.starts_with("a mode at 22")),
             "{p:?}"
