@@ -346,6 +346,17 @@ pub fn diagnose(
         &opts.oe.step_control,
     )?;
     let prior = plausibility::reference(&nominal_model, &start, &train);
+    // The start values serve only where they are themselves plausible (a vehicle file, the
+    // model's defaults; not an equation-error start with a negative damping).
+    let start_plausible = plausibility::check(
+        base,
+        &nominal_model,
+        &start,
+        &vec![0.0; start.len()],
+        &train,
+        None,
+    )
+    .passed;
     let nominal_plausibility = plausibility::check(
         base,
         &nominal_model,
@@ -433,7 +444,7 @@ pub fn diagnose(
     let nominal_profiled = profiled.clone();
     // The extended models' reference: the nominal fit, or the start values where the nominal
     // fit is itself implausible (the effect may be what corrects it).
-    let reference = if nominal.plausibility.passed {
+    let reference = if nominal.plausibility.passed || !start_plausible {
         plausibility::reference(nominal.chain.model(), &nominal.fit.params, &train)
     } else {
         prior.clone()
