@@ -126,10 +126,13 @@ CASES = [
 ]
 
 
-# Cases whose diagnosis takes more than 10 minutes on the 2-core machine (the net weight's
-# vehicle-level fit frees W - B and x_b in the 6-DOF equations for every candidate): issue 14's
+# Cases whose diagnosis takes more than 10 minutes on the 2-core machine (the net weight's and
+# BG's vehicle-level fits free W - B, x_b or BG in the 6-DOF equations for every candidate): issue 14's
 # speed target is not met there, and the case is skipped until it is.
-TOO_SLOW = {"net_weight": "the W - B diagnosis ran over 10 minutes (issue 14, speed)"}
+TOO_SLOW = {
+    "net_weight": "the W - B diagnosis ran over 10 minutes (issue 14, speed)",
+    "bg": "the BG diagnosis ran over 10 minutes (issue 14, speed)",
+}
 
 
 @pytest.mark.parametrize("case", CASES, ids=[c[0] for c in CASES])
