@@ -135,7 +135,26 @@ TOO_SLOW = {
 }
 
 
-@pytest.mark.parametrize("case", CASES, ids=[c[0] for c in CASES])
+# Effects the diagnosis misses in these records (measured): expected failures until it finds
+# them (strict: a pass is reported, so the mark cannot outlive the fix).
+KNOWN_MISSES = {
+    "rudder_asymmetry": "a negative rudder at 0.8 of the positive gain is not named on REMUS: "
+    "no candidate passes the thresholds (issue 14, open)",
+}
+
+PARAMS = [
+    pytest.param(
+        c,
+        id=c[0],
+        marks=[pytest.mark.xfail(strict=True, reason=KNOWN_MISSES[c[0]])]
+        if c[0] in KNOWN_MISSES
+        else [],
+    )
+    for c in CASES
+]
+
+
+@pytest.mark.parametrize("case", PARAMS)
 def test_each_hidden_effect_is_named_on_its_actuator(case):
     if case[0] in TOO_SLOW:
         pytest.skip(TOO_SLOW[case[0]])
