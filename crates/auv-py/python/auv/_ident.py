@@ -278,7 +278,6 @@ def identify(
         vehicle,
         list(params),
         list(outputs),
-        bool(command_timing),
     )
     rep = json.loads(report_json)
     traces = [_trace(n, t, list(o), m, {"model": s}) for (n, t, o, m, s) in runs]
