@@ -643,11 +643,17 @@ fn final_values(
     effects: &[Arc<dyn Effect>],
     ctx: &Context,
 ) {
+    // All or nothing: a finding whose parameter the final model lacks keeps its own values.
+    if f.params
+        .0
+        .iter()
+        .any(|(n, _)| extended.params.get(n).is_none())
+    {
+        return;
+    }
     let mut own = Vec::new();
     for (name, v) in f.params.0.iter_mut() {
-        let Some(&x) = extended.params.get(name) else {
-            return;
-        };
+        let x = extended.params.get(name).copied().unwrap_or(*v);
         *v = x;
         let se = extended.std_errors.get(name).copied().unwrap_or(f64::NAN);
         if let Some(s) = f.std_errors.0.iter_mut().find(|s| &s.0 == name) {
