@@ -73,7 +73,7 @@ pub fn toml_doc(
 ) -> Vec<u8> {
     let mut s = String::new();
     for f in fixed {
-        if u.ratio(7u8, 8u8).unwrap_or(true) {
+        if chance(u, 7, 8, true) {
             s.push_str(f);
             s.push('\n');
         }
@@ -97,7 +97,7 @@ pub fn toml_doc(
 pub fn csv_doc(u: &mut Unstructured<'_>, names: &[&str], time: &str) -> Vec<u8> {
     let ncol = u.int_in_range(1..=6usize).unwrap_or(2);
     let mut header: Vec<&str> = (0..ncol).map(|_| pick(u, names)).collect();
-    if u.ratio(5u8, 6u8).unwrap_or(true) {
+    if chance(u, 5, 6, true) {
         header[0] = time;
     }
     let mut s = header.join(",");
@@ -108,10 +108,10 @@ pub fn csv_doc(u: &mut Unstructured<'_>, names: &[&str], time: &str) -> Vec<u8> 
         let cells: Vec<String> = header
             .iter()
             .map(|&h| {
-                if h == time && u.ratio(9u8, 10u8).unwrap_or(true) {
+                if h == time && chance(u, 9, 10, true) {
                     t += 0.1 * f64::from(u.int_in_range(0..=20u8).unwrap_or(1));
                     format!("{t}")
-                } else if u.ratio(1u8, 8u8).unwrap_or(false) {
+                } else if chance(u, 1, 8, false) {
                     String::new()
                 } else {
                     number(u)
@@ -122,4 +122,15 @@ pub fn csv_doc(u: &mut Unstructured<'_>, names: &[&str], time: &str) -> Vec<u8> 
         s.push('\n');
     }
     s.into_bytes()
+}
+
+/// True with probability `num / den`; `otherwise` once the input is used up. (`ratio`
+/// itself says true on an empty input: `int_in_range` gives its lower bound, 1, when out of
+/// bytes, so every "1 in 12" lie was told once the 600 bytes of a case ran out, and most
+/// generated bags declared chunks of 4 GiB.)
+pub(crate) fn chance(u: &mut Unstructured<'_>, num: u8, den: u8, otherwise: bool) -> bool {
+    if u.is_empty() {
+        return otherwise;
+    }
+    u.ratio(num, den).unwrap_or(otherwise)
 }

@@ -5,7 +5,7 @@
 //! from the extremes of their range, and now and then with a length that lies or bytes cut
 //! off, so that the decoders behind the container formats are reached and tested.
 
-use crate::generate::number;
+use crate::generate::{chance, number};
 use arbitrary::Unstructured;
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -132,17 +132,6 @@ fn value(u: &mut Unstructured<'_>) -> f64 {
         1 => f64::from_bits(u.arbitrary::<u64>().unwrap_or(0)),
         _ => f64::from(u.int_in_range(-1000..=1000i32).unwrap_or(0)) * 0.01,
     }
-}
-
-/// True with probability `num / den`; `otherwise` once the input is used up. (`ratio`
-/// itself says true on an empty input: `int_in_range` gives its lower bound, 1, when out of
-/// bytes, so every "1 in 12" lie was told once the 600 bytes of a case ran out, and most
-/// generated bags declared chunks of 4 GiB.)
-fn chance(u: &mut Unstructured<'_>, num: u8, den: u8, otherwise: bool) -> bool {
-    if u.is_empty() {
-        return otherwise;
-    }
-    u.ratio(num, den).unwrap_or(otherwise)
 }
 
 /// A length that mostly tells the truth, and now and then claims up to 4 Gi elements.

@@ -729,7 +729,7 @@ fn gen_summary(u: &mut Unstructured<'_>) -> Vec<u8> {
     let mut s = String::from(SUMMARY_HEADER);
     let n = u.int_in_range(0..=30usize).unwrap_or(3);
     for _ in 0..n {
-        let i = if u.ratio(7u8, 8u8).unwrap_or(true) {
+        let i = if crate::generate::chance(u, 7, 8, true) {
             u.int_in_range(0..=1200u64).unwrap_or(0).to_string()
         } else {
             crate::generate::number(u)
@@ -746,7 +746,7 @@ fn gen_summary(u: &mut Unstructured<'_>) -> Vec<u8> {
             }
         ));
     }
-    if u.ratio(1u8, 4u8).unwrap_or(false) {
+    if crate::generate::chance(u, 1, 4, false) {
         s.push_str("17,ok,0.5");
     }
     s.into_bytes()

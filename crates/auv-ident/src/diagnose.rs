@@ -562,8 +562,11 @@ pub fn diagnose(
         match accepted {
             Some((_, mut next)) => {
                 // The command timing again, with the accepted effect in the model (the
-                // nominal model's errors had pulled it).
-                if let Some(grid) = timing_grid.clone()
+                // nominal model's errors had pulled it), now from the rows themselves on:
+                // an unmodelled effect can have pulled the nominal's phase off zero.
+                if let Some(grid) = timing_grid
+                    .as_ref()
+                    .map(|g| std::iter::once(0.0).chain(g.iter().copied()).collect())
                     && let Some((better, se, iv)) =
                         search::reprofile(&next, timing::PHASE, grid, &train, &valid, &settings)
                 {
