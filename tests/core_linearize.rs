@@ -438,3 +438,15 @@ fn remus_trim_modes() {
     assert!((roll.natural_frequency_rad_s / w_roll - 1.0).abs() < 0.05);
     assert!((roll.damping_ratio.unwrap() / 0.3 - 1.0).abs() < 0.05);
 }
+
+/// A NaN in `A` gives NaN modes at once (nalgebra's own `complex_eigenvalues` iterates
+/// forever on it).
+#[test]
+fn modes_of_a_matrix_with_a_nan_are_nan_not_a_hang() {
+    let mut a = SMatrix::<f64, 4, 4>::from_fn(|i, j| if i == j { -1.0 - i as f64 } else { 0.1 });
+    let finite = modes(&a);
+    assert!(finite.iter().all(|m| m.eigenvalue.re < 0.0));
+    a[(1, 2)] = f64::NAN;
+    let m = modes(&a);
+    assert!(m.iter().all(|m| m.eigenvalue.re.is_nan()));
+}

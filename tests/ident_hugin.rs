@@ -180,3 +180,41 @@ fn hugin_needs_as_many_outputs_as_states_and_an_exciting_input() {
     .unwrap_err();
     assert!(e.to_string().starts_with("delta_r is constant"), "{e}");
 }
+
+/// nalgebra's `svd()` and `complex_eigenvalues()` iterate until convergence, which a matrix
+/// with a NaN never reaches: a REMUS 100 candidate fit (actuator lag on the stern plane after
+/// a fin asymmetry) hung in the rank check for more than 15 minutes. The bounded versions
+/// refuse the matrix at once, naming the decomposition and the reason.
+#[test]
+fn decompositions_of_a_matrix_with_a_nan_are_refused_not_iterated_forever() {
+    use auv_ident::linalg::{eigenvalues, svd};
+    let mut m = DMatrix::<f64>::from_fn(12, 12, |i, j| 1.0 / (1.0 + i as f64 + j as f64));
+    m[(3, 7)] = f64::NAN;
+    let e = svd(&m, false, true).expect_err("a NaN entry is refused");
+    assert!(
+        matches!(
+            e,
+            Error::Decomposition {
+                rows: 12,
+                cols: 12,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    assert!(e.to_string().contains("non-finite"), "{e}");
+    m[(3, 7)] = f64::INFINITY;
+    assert!(eigenvalues(&m).is_err());
+    // Finite matrices decompose as before: the Hilbert-like matrix's singular values and the
+    // eigenvalues of a rotation generator (+-i), to round-off.
+    m[(3, 7)] = m[(7, 3)];
+    let s = svd(&m, false, false).unwrap().singular_values;
+    let ref_s = m.clone().svd(false, false).singular_values;
+    assert!((s - ref_s).amax() <= 1e-14);
+    let r = DMatrix::from_row_slice(2, 2, &[0.0, -1.0, 1.0, 0.0]);
+    let ev = eigenvalues(&r).unwrap();
+    assert!(
+        ev.iter()
+            .all(|l| l.re.abs() < 1e-15 && (l.im.abs() - 1.0).abs() < 1e-15)
+    );
+}

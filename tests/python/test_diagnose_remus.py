@@ -126,18 +126,16 @@ CASES = [
 ]
 
 
-# Cases whose diagnosis takes more than 10 minutes on the 2-core machine (the net weight's and
-# BG's vehicle-level fits free W - B, x_b or BG in the 6-DOF equations for every candidate): issue 14's
-# speed target is not met there, and the case is skipped until it is.
-TOO_SLOW = {
-    "net_weight": "the W - B diagnosis ran over 10 minutes (issue 14, speed)",
-    "bg": "the BG diagnosis ran over 10 minutes (issue 14, speed)",
-}
-
-
 # Effects the diagnosis misses in these records (measured): expected failures until it finds
 # them (strict: a pass is reported, so the mark cannot outlive the fix).
 KNOWN_MISSES = {
+    # BG comes back within 3 % (0.0290 m), then a false stern-plane asymmetry of 4 % is named:
+    # the truth moves the centre of gravity in the rigid-body inertia as well, the vehicle
+    # file's BG_m moves it in the restoring moment only, and the roll error left in turns is
+    # taken up by the fin (issue 14, open). (This diagnosis hung in nalgebra's SVD on a NaN
+    # sensitivity before the decompositions were bounded; it now takes about 30 s.)
+    "bg": "BG right, then a false thrust_asymmetry(delta_s): the CG moves in the restoring "
+    "moment only (issue 14, open)",
     "rudder_asymmetry": "a negative rudder at 0.8 of the positive gain is not named on REMUS: "
     "no candidate passes the thresholds (issue 14, open)",
 }
@@ -156,8 +154,6 @@ PARAMS = [
 
 @pytest.mark.parametrize("case", PARAMS)
 def test_each_hidden_effect_is_named_on_its_actuator(case):
-    if case[0] in TOO_SLOW:
-        pytest.skip(TOO_SLOW[case[0]])
     _, hidden, (effect, actuator, params), kw = case
     d = diagnose(hidden, **kw)
     text = d.to_json(indent=1)

@@ -144,12 +144,22 @@ impl Mode {
 /// Eigenvalues come from nalgebra's real Schur decomposition (no balancing). An eigenvalue
 /// with `|lambda| <= 1e-9 max(1, max |a_ij|)` is reported as an integrator: the eigen solver
 /// returns the exact zeros of the kinematic states as values of order `1e-16 |A|`.
+///
+/// A matrix with a non-finite entry, or one whose Schur iteration does not converge within
+/// `300 N^2` sweeps, gets NaN modes (nalgebra's own `complex_eigenvalues` iterates forever on
+/// a NaN).
 pub fn modes<const N: usize>(a: &SMatrix<f64, N, N>) -> [Mode; N]
 where
     Const<N>: DimSub<U1>,
     DefaultAllocator: Allocator<Const<N>, DimDiff<Const<N>, U1>> + Allocator<DimDiff<Const<N>, U1>>,
 {
-    let lambdas = a.complex_eigenvalues();
+    let nan = nalgebra::Complex::new(f64::NAN, f64::NAN);
+    let lambdas = if a.iter().all(|v| v.is_finite()) {
+        a.try_schur(f64::EPSILON, 300 * N.max(2) * N.max(2))
+            .map_or([nan; N].into(), |s| s.complex_eigenvalues())
+    } else {
+        [nan; N].into()
+    };
     let scale = a.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
     let tol = 1e-9 * scale;
     let mut out: [Mode; N] = core::array::from_fn(|i| Mode::from_eigenvalue(lambdas[i], tol));

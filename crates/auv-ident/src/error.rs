@@ -196,6 +196,19 @@ pub enum Error {
         /// Model name.
         model: String,
     },
+    /// A matrix decomposition (SVD, real Schur) of a matrix with a non-finite entry, or one
+    /// that did not converge within its iteration budget.
+    #[error("the {what} of a {rows}x{cols} matrix failed: {why}")]
+    Decomposition {
+        /// `"singular value decomposition"` or `"eigenvalues"`.
+        what: &'static str,
+        /// Rows of the matrix.
+        rows: usize,
+        /// Columns of the matrix.
+        cols: usize,
+        /// `"a non-finite entry"` or the iteration budget.
+        why: String,
+    },
     /// The cost became NaN or infinite.
     #[error("the cost is not finite at iteration {iteration}")]
     NonFiniteCost {

@@ -301,7 +301,7 @@ pub fn hugin_start(
     // 6. Inverse sampling.
     let (ac, bc) = d2c_zoh(&ad, &bd, dt)?;
     // 7. Basis with C = I.
-    let svd = cd.clone().svd(false, false);
+    let svd = crate::linalg::svd(&cd, false, false)?;
     let smin = svd.singular_values.min();
     if !(smin > 1e-12 * svd.singular_values.max()) {
         return Err(Error::SingularOutputMatrix { sigma_min: smin });
@@ -356,9 +356,7 @@ fn stable_polynomial(a: &[f64]) -> bool {
     for i in 1..n {
         c[(i, i - 1)] = 1.0;
     }
-    c.complex_eigenvalues()
-        .iter()
-        .all(|z| z.norm() < 1.0 - 1e-9)
+    crate::linalg::eigenvalues(&c).is_ok_and(|ev| ev.iter().all(|z| z.norm() < 1.0 - 1e-9))
 }
 
 /// The median sample interval over all experiments, s.

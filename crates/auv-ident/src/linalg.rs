@@ -1,8 +1,65 @@
 //! Small dense matrix functions: the exponential (sampling) and the principal real logarithm
-//! (inverse sampling), and the zero-order-hold discretisation built on them.
+//! (inverse sampling), and the zero-order-hold discretisation built on them; the SVD and
+//! the eigenvalues with a bounded iteration count.
 
 use crate::error::{Error, Result};
-use nalgebra::DMatrix;
+use nalgebra::{Complex, DMatrix, DVector, Dyn, SVD};
+
+/// Iteration budget of the SVD and Schur iterations for an `n`-sized matrix: nalgebra's
+/// `svd()` and `complex_eigenvalues()` iterate until convergence, which never comes for a
+/// matrix with a NaN (a 6-DOF candidate fit hung in `svd()` for hours). LAPACK allows 30
+/// sweeps per eigenvalue; this is ten times as many.
+fn budget(n: usize) -> usize {
+    300 * n.max(2) * n.max(2)
+}
+
+fn decomposition(what: &'static str, m: &DMatrix<f64>, why: String) -> Error {
+    Error::Decomposition {
+        what,
+        rows: m.nrows(),
+        cols: m.ncols(),
+        why,
+    }
+}
+
+/// The singular value decomposition of `m` (singular values in descending order), refused
+/// for a non-finite entry or when it does not converge.
+pub fn svd(m: &DMatrix<f64>, compute_u: bool, compute_v: bool) -> Result<SVD<f64, Dyn, Dyn>> {
+    const WHAT: &str = "singular value decomposition";
+    if m.iter().any(|v| !v.is_finite()) {
+        return Err(decomposition(WHAT, m, "a non-finite entry".into()));
+    }
+    let n = m.nrows().max(m.ncols());
+    m.clone()
+        .try_svd(compute_u, compute_v, f64::EPSILON, budget(n))
+        .ok_or_else(|| {
+            decomposition(
+                WHAT,
+                m,
+                format!("no convergence in {} iterations", budget(n)),
+            )
+        })
+}
+
+/// The eigenvalues of the square matrix `m` (real Schur form, no balancing), refused for a
+/// non-finite entry or when the iteration does not converge.
+pub fn eigenvalues(m: &DMatrix<f64>) -> Result<DVector<Complex<f64>>> {
+    const WHAT: &str = "eigenvalues";
+    if m.iter().any(|v| !v.is_finite()) {
+        return Err(decomposition(WHAT, m, "a non-finite entry".into()));
+    }
+    let n = m.nrows();
+    m.clone()
+        .try_schur(f64::EPSILON, budget(n))
+        .map(|s| s.complex_eigenvalues())
+        .ok_or_else(|| {
+            decomposition(
+                WHAT,
+                m,
+                format!("no convergence in {} iterations", budget(n)),
+            )
+        })
+}
 
 /// The matrix exponential by scaling and squaring with a diagonal Pade(8) approximant
 /// (relative accuracy near machine precision for the small, well-scaled matrices of lumped
@@ -52,7 +109,7 @@ pub fn expm(a: &DMatrix<f64>) -> DMatrix<f64> {
 pub fn logm(a: &DMatrix<f64>) -> Result<DMatrix<f64>> {
     let n = a.nrows();
     let scale = a.amax().max(f64::MIN_POSITIVE);
-    for ev in a.complex_eigenvalues().iter() {
+    for ev in eigenvalues(a)?.iter() {
         if ev.im.abs() <= 1e-9 * scale && ev.re <= 1e-14 * scale {
             return Err(Error::NoRealLogarithm {
                 re: ev.re,
@@ -153,7 +210,7 @@ pub fn d2c_zoh(
     let (n, m) = (ad.nrows(), bd.ncols());
     // The eigenvalues of the augmented matrix are those of Ad and ones: check Ad alone.
     let scale = ad.amax().max(f64::MIN_POSITIVE);
-    for ev in ad.complex_eigenvalues().iter() {
+    for ev in eigenvalues(ad)?.iter() {
         if ev.im.abs() <= 1e-9 * scale && ev.re <= 1e-14 * scale {
             return Err(Error::NoRealLogarithm {
                 re: ev.re,

@@ -144,7 +144,7 @@ pub(crate) fn solve_scaled(
     let dmin = diag.iter().copied().fold(f64::INFINITY, f64::min);
     let screen_ok = dmin > 1e-8 * dmax;
     let condition = if p <= 32 || !screen_ok {
-        let svd = rn.clone().svd(false, true);
+        let svd = crate::linalg::svd(&rn, false, true)?;
         let smax = svd.singular_values.max();
         let (kmin, smin) = svd.singular_values.iter().copied().enumerate().fold(
             (0, f64::INFINITY),

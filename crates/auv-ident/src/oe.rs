@@ -927,7 +927,7 @@ fn check_rank(rn: &DMatrix<f64>, names: &[String]) -> Result<()> {
             a.column_mut(j).scale_mut(1.0 / c);
         }
     }
-    let svd = a.svd(false, true);
+    let svd = crate::linalg::svd(&a, false, true)?;
     let smax = svd.singular_values.max();
     let (kmin, smin) =
         svd.singular_values

@@ -41,8 +41,12 @@ fn to_numpy<'py>(py: Python<'py>, m: &DMatrix<f64>) -> PyResult<Bound<'py, PyArr
 }
 
 /// The modes of `a`, slowest first (as `auv linearize` lists them).
-fn modes_of(a: &DMatrix<f64>) -> Vec<ModeTuple> {
-    let lambdas: Vec<Complex<f64>> = a.complex_eigenvalues().iter().copied().collect();
+fn modes_of(a: &DMatrix<f64>) -> PyResult<Vec<ModeTuple>> {
+    let lambdas: Vec<Complex<f64>> = auv_ident::linalg::eigenvalues(a)
+        .map_err(|e| LinearizationError::new_err(e.to_string()))?
+        .iter()
+        .copied()
+        .collect();
     let scale = a.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
     let mut modes: Vec<Mode> = lambdas
         .iter()
@@ -53,7 +57,7 @@ fn modes_of(a: &DMatrix<f64>) -> Vec<ModeTuple> {
             .total_cmp(&q.natural_frequency_rad_s)
             .then(p.eigenvalue.im.total_cmp(&q.eigenvalue.im))
     });
-    modes
+    Ok(modes
         .iter()
         .map(|m| {
             (
@@ -64,7 +68,7 @@ fn modes_of(a: &DMatrix<f64>) -> Vec<ModeTuple> {
                 m.time_constant_secs,
             )
         })
-        .collect()
+        .collect())
 }
 
 /// Trims a 6-DOF vehicle in steady straight level motion at `speed_mps` and linearises it
@@ -107,7 +111,7 @@ pub fn linearize_vehicle<'py>(
                 names.clone(),
                 to_numpy(py, &a)?,
                 to_numpy(py, &b)?,
-                modes_of(&a),
+                modes_of(&a)?,
                 trim.x.iter().take(n).copied().collect(),
                 trim.u.iter().take(names.len()).copied().collect(),
                 trim.report.residual,
@@ -147,7 +151,7 @@ pub fn linearize_vehicle<'py>(
                 inputs.iter().map(|s| s.to_string()).collect(),
                 to_numpy(py, &a)?,
                 to_numpy(py, &b)?,
-                modes_of(&a),
+                modes_of(&a)?,
                 vec![0.0; nx],
                 vec![0.0; inputs.len()],
                 0.0,

@@ -165,7 +165,11 @@ pub fn execute(args: Args) -> CliResult {
     states.extend(names.iter().map(|n| format!("{n}_actual")));
     let am = DMatrix::from_fn(n, n, |i, j| a[(i, j)]);
     let bm = DMatrix::from_fn(n, n_act, |i, j| b[(i, j)]);
-    let lambdas: Vec<Complex<f64>> = am.complex_eigenvalues().iter().copied().collect();
+    let lambdas: Vec<Complex<f64>> = auv_ident::linalg::eigenvalues(&am)
+        .map_err(|e| anyhow::anyhow!("the modes of {} at {} m/s: {e}", params.name, args.speed))?
+        .iter()
+        .copied()
+        .collect();
     let scale = am.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
     let mut modes: Vec<Mode> = lambdas
         .iter()

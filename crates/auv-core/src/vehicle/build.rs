@@ -114,13 +114,17 @@ fn dof_index(d: Dof) -> usize {
     }
 }
 
-/// Smallest eigenvalue of the symmetric part of `d` (`D + D^T` is PSD iff it is >= 0).
+/// Smallest eigenvalue of the symmetric part of `d` (`D + D^T` is PSD iff it is >= 0); NaN
+/// when `D + D^T` overflows or its eigen-iteration does not converge in 10,800 sweeps
+/// (nalgebra's `SymmetricEigen::new` iterates forever on a non-finite matrix).
 fn min_sym_eigenvalue(d: &Mat6<f64>) -> f64 {
     let s = nalgebra::Matrix6::from_fn(|i, j| d[i][j] + d[j][i]);
-    nalgebra::linalg::SymmetricEigen::new(s)
-        .eigenvalues
-        .iter()
-        .fold(f64::INFINITY, |a, v| a.min(*v))
+    if s.iter().any(|v| !v.is_finite()) {
+        return f64::NAN;
+    }
+    nalgebra::linalg::SymmetricEigen::try_new(s, f64::EPSILON, 300 * 36).map_or(f64::NAN, |e| {
+        e.eigenvalues.iter().fold(f64::INFINITY, |a, v| a.min(*v))
+    })
 }
 
 impl Vehicle {
@@ -370,7 +374,7 @@ impl Vehicle {
             (None, None) => {}
         }
         let scale = (0..6).fold(0.0_f64, |a, i| a.max(lin[i][i]));
-        if min_sym_eigenvalue(&lin) < -1e-12 * scale.max(1e-300) {
+        if !(min_sym_eigenvalue(&lin) >= -1e-12 * scale.max(1e-300)) {
             return Err(Error::NotDissipative {
                 field: "damping.linear",
                 expected: "D + D^T positive semi-definite",

@@ -114,11 +114,9 @@ fn fastest(a: &DMatrix<f64>) -> f64 {
     if a.iter().any(|v| !v.is_finite()) {
         return f64::INFINITY;
     }
-    a.clone()
-        .complex_eigenvalues()
-        .iter()
-        .map(|l| l.norm())
-        .fold(0.0, f64::max)
+    crate::linalg::eigenvalues(a).map_or(f64::INFINITY, |ev| {
+        ev.iter().map(|l| l.norm()).fold(0.0, f64::max)
+    })
 }
 
 /// The Nyquist angular frequency `pi / dt` of the data, rad/s (`dt` the median interval).
@@ -215,7 +213,9 @@ fn unstable(a: &DMatrix<f64>) -> Vec<f64> {
     if a.iter().any(|v| !v.is_finite()) {
         return vec![f64::INFINITY];
     }
-    let ev = a.clone().complex_eigenvalues();
+    let Ok(ev) = crate::linalg::eigenvalues(a) else {
+        return vec![f64::INFINITY];
+    };
     let scale = ev.iter().map(|l| l.norm()).fold(0.0, f64::max);
     let tol = 1e-7 * scale + 1e-9;
     let mut v: Vec<f64> = ev.iter().map(|l| l.re).filter(|&re| re > tol).collect();
