@@ -1,5 +1,5 @@
 //! `auv diagnose` on a 600 s steering record at 2 Hz (1,200 jittered samples, the last 30%
-//! held out) with every candidate effect, on all cores: the target is under 2 s. The record
+//! held out) with every candidate effect, on all cores (4.5 s in CI, BENCHMARKS.md). The record
 //! hides a rudder saturation, so the loop runs two rounds (the second finds nothing).
 //!
 //! `cargo bench --bench diagnose` runs criterion and prints the time of each candidate per
