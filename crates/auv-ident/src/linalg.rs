@@ -7,7 +7,7 @@ use nalgebra::{Complex, DMatrix, DVector, Dyn, SVD};
 
 /// Iteration budget of the SVD and Schur iterations for an `n`-sized matrix: nalgebra's
 /// `svd()` and `complex_eigenvalues()` iterate until convergence, which never comes for a
-/// matrix with a NaN (a 6-DOF candidate fit hung in `svd()` for hours). LAPACK allows 30
+/// matrix with a NaN (a 6-DOF candidate fit hung in `svd()` for over 15 min). LAPACK allows 30
 /// sweeps per eigenvalue; this is ten times as many.
 fn budget(n: usize) -> usize {
     300 * n.max(2) * n.max(2)
