@@ -29,6 +29,9 @@ requirements=(
   "dask[distributed]>=2023.1"
   "matplotlib>=3.5"
   "scipy>=1.9"
+  "nbclient>=0.10"
+  "nbformat>=5.9"
+  "ipykernel>=6.29"
 )
 
 if [ ! -x "$venv/bin/python" ]; then
