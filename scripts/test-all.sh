@@ -6,7 +6,10 @@ cd "$(dirname "$0")/.."
 export CARGO_TERM_COLOR="${CARGO_TERM_COLOR:-never}"
 
 # Benchmarks are not tests: their short CI variants run from .ci/run.
-cargo test --workspace --release --lib --bins --tests --examples
+# `--tests`: every target with `test = true` (the libraries and the two integration-test binaries,
+# tests/suite.rs and tests/cli/main.rs); targets without tests set `test = false` and are not
+# linked as test harnesses.
+cargo test --workspace --release --tests --examples
 cargo test --workspace --release --doc
 
 # Python: a virtual environment with the wheel installed the way a notebook user installs it

@@ -12,7 +12,7 @@
 //! Tolerances: the effect's parameters within 5-10% (their standard errors are 0.5-3%), the
 //! coefficients `a11..b2` within 15% (issue 13's criterion; their standard errors are 1-4%).
 
-mod diagnose_gen;
+use crate::diagnose_gen;
 
 use auv_ident::diagnose::{DiagnoseOptions, Diagnosis, diagnose, effect_by_name};
 use diagnose_gen::{Hidden, Sampling, Truth, train_valid};

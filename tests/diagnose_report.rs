@@ -1,7 +1,7 @@
 //! `auv diagnose`: two hidden effects found in turn, the FORMATS.md JSON report, the text and
 //! SVG renderings, and the split when no validation data is given.
 
-mod diagnose_gen;
+use crate::diagnose_gen;
 
 use auv_ident::diagnose::{DiagnoseOptions, DiagnosisReport, diagnose};
 use diagnose_gen::{Hidden, Noise, Truth, record, train_valid};

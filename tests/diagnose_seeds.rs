@@ -9,7 +9,7 @@
 //!   and diagnosed with the symmetric `dof:surge` model must name the direction dependence,
 //!   which `dof` candidates call `thrust_asymmetry` (see its module documentation).
 
-mod diagnose_gen;
+use crate::diagnose_gen;
 
 use auv_core::integrate::{Dopri5, Integrator, StepControl};
 use auv_core::system::System;

@@ -14,7 +14,7 @@
 //! few degrees of pitch and roll in the turns (the truth projects the current through the
 //! full rotation).
 
-mod vehicle_gen;
+use crate::vehicle_gen;
 
 use auv_core::actuators::AdvanceSpeed;
 use auv_core::vehicle::{Current, Vehicle, VehicleParams};

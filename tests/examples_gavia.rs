@@ -3,10 +3,8 @@
 //! path at 4 Hz with open-loop random fins; this file checks the seed's rate, closed-loop
 //! depth changes and its reported numbers.)
 
-#[path = "../examples/lib/common.rs"]
-mod common;
-#[path = "../examples/lib/gavia.rs"]
-mod gavia;
+use crate::common;
+use crate::gavia;
 
 /// The vehicle file holds Table 2 per radian (Table 2 is per degree of fin).
 #[test]

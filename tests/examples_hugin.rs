@@ -3,10 +3,8 @@
 //! (`tests/ident_hugin.rs` checks the procedure on another model at 10 and 3.3 Hz; this file
 //! checks the seed's vehicle, rate and numbers.)
 
-#[path = "../examples/lib/common.rs"]
-mod common;
-#[path = "../examples/lib/hugin.rs"]
-mod hugin;
+use crate::common;
+use crate::hugin;
 
 /// The vehicle file holds eq. 30.
 #[test]

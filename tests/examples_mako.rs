@@ -2,10 +2,8 @@
 //! DOF of eq. 6 against the coupled 6-DOF model of `vehicles/mako.toml`, and the closed
 //! forms that explain where they part.
 
-#[path = "../examples/lib/common.rs"]
-mod common;
-#[path = "../examples/lib/mako.rs"]
-mod mako;
+use crate::common;
+use crate::mako;
 
 /// Single-DOF motions: straight surge and pure heave excite no coupling term (CG at the
 /// origin, symmetric thrusters, diagonal M and D), so the decoupled DOF are exact (1e-9:

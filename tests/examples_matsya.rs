@@ -1,14 +1,10 @@
 //! The numbers of `cargo run --release --example matsya` (seed 000, Matsya 2.0): drag fits of
 //! the pool tests, free decay, the surge-and-depth coupling, and the PID steps.
 
-#[path = "../examples/lib/common.rs"]
-mod common;
-#[path = "../examples/lib/matsya_control.rs"]
-mod matsya_control;
-#[path = "../examples/lib/matsya_drag.rs"]
-mod matsya_drag;
-#[path = "../examples/lib/matsya_dynamics.rs"]
-mod matsya_dynamics;
+use crate::common;
+use crate::matsya_control;
+use crate::matsya_drag;
+use crate::matsya_dynamics;
 
 use auv_core::vehicle::idx;
 

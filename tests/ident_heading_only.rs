@@ -12,7 +12,7 @@
 //! held over a time constant `m / d1 = 2.4 s` moves the heading by `2.4 e`, which the fit
 //! sees against 0.0087 rad, where the rate fit sees `e` against 0.01 rad/s.
 //!
-//! Measured (this data, `cargo test --release --test ident_heading_only -- --nocapture`):
+//! Measured (this data, `cargo test --release --workspace --test suite ident_heading_only:: -- --nocapture`):
 //!
 //! | | m (kg m^2) | d1 (N m s) | d2 (N m s^2) | g (N m) |
 //! |---|---|---|---|---|
@@ -20,8 +20,7 @@
 //! | with r | 2.5969 +- 0.0019 | 1.0977 +- 0.0034 | 2.5020 +- 0.0056 | -0.00014 +- 0.00035 |
 //! | heading only | 2.6010 +- 0.0006 | 1.0997 +- 0.0003 | 2.5005 +- 0.0005 | 0.00000 +- 0.00001 |
 
-#[path = "support/yaw.rs"]
-mod yaw;
+use crate::yaw;
 
 use auv_ident::data::{Experiment, unwrap_angle};
 use auv_ident::diagnose::{DiagnoseOptions, diagnose};

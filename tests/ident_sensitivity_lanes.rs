@@ -9,7 +9,7 @@
 //! a value is multiplied by its reciprocal: an ulp per such operation, so the sensitivities
 //! agree to 1e-12 of each column's largest magnitude.
 
-mod vehicle_gen;
+use crate::vehicle_gen;
 
 use auv_core::vehicle::{Current, Vehicle};
 use auv_ident::data::Experiment;

@@ -9,7 +9,7 @@
 //! perturbs `N_r` and `cd_2d` (the brief's `Y_vv` is zero in this file, so `1.3 x Y_vv` would
 //! not move the truth).
 
-mod vehicle_gen;
+use crate::vehicle_gen;
 
 use auv_core::Dual;
 use auv_core::system::Dynamics;

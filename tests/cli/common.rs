@@ -1,4 +1,4 @@
-//! Helpers shared by the CLI end-to-end tests (included with `#[path]` by each test file).
+//! Helpers shared by the CLI end-to-end tests (the modules of `tests/cli/main.rs`).
 #![allow(dead_code)]
 
 use std::collections::HashMap;

@@ -1,10 +1,7 @@
 //! Bad input: every error is one screen naming file, line, column and field with what was
 //! expected, exits with code 2 and leaves no output file.
 
-#[path = "common.rs"]
-mod common;
-
-use common::*;
+use crate::common::*;
 
 /// Runs `auv run bad.toml -o out.csv` on `scenario` (plus extra files) and returns stderr
 /// after checking the exit code, the one-screen size and that nothing was written.

@@ -4,10 +4,7 @@
 //! gives an error with the README's exit code, leaves no partial file, and keeps the rows a
 //! sweep had written.
 
-#[path = "common.rs"]
-mod common;
-
-use common::*;
+use crate::common::*;
 use std::path::Path;
 use std::process::{Command, Output};
 use std::time::Duration;

@@ -3,10 +3,7 @@
 //! and with the vehicle file and a subset of its parameters (FORMATS.md "a vehicle file,
 //! optionally with the subset of its parameters to identify").
 
-#[path = "common.rs"]
-mod common;
-
-use common::{root, run_in, stderr};
+use crate::common::{root, run_in, stderr};
 use std::path::Path;
 
 /// The shipped zig-zag (control at 50 Hz) written at `rate` Hz into `dir/z.csv`.
@@ -278,8 +275,7 @@ fn ident_plots_are_svg_or_png_by_extension() {
     assert!(img.count([255, 255, 255]) < img.rgb.len(), "not blank");
 }
 
-#[path = "../support/yaw.rs"]
-mod yaw;
+use crate::yaw;
 
 /// A compass log (`t, heading, tau`: heading in degrees, wrapped to (-180, 180], no yaw
 /// rate) of the yaw degree of freedom of `tests/support/yaw.rs` (independent RK4, heading
@@ -366,7 +362,7 @@ fn wrench_commanded_vehicle_runs_identifies_and_diagnoses() {
         &["run", scenario.to_str().unwrap(), "-o", "w.csv"],
     );
     assert!(o.status.success(), "{}", stderr(&o));
-    let t = common::Table::read(&dir.path().join("w.csv"));
+    let t = crate::common::Table::read(&dir.path().join("w.csv"));
     for c in [
         "X", "Y", "Z", "M", "N", "X_actual", "N_actual", "z_ref", "psi_ref",
     ] {
@@ -399,7 +395,7 @@ fn wrench_commanded_vehicle_runs_identifies_and_diagnoses() {
     .unwrap();
     let o = run_in(dir.path(), &["run", "replay.toml", "-o", "replay.csv"]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let r = common::Table::read(&dir.path().join("replay.csv"));
+    let r = crate::common::Table::read(&dir.path().join("replay.csv"));
     // First-order lag of 0.05 s: 8 (1 - exp(-0.5 / 0.05)) half a second after the step.
     let lagged = 8.0 * (1.0 - (-10.0f64).exp());
     assert!(

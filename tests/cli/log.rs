@@ -2,10 +2,7 @@
 //! committed ROS 2 MCAP fixture (tests/data/logs, written by rosbags), the CLI's own MCAP, and
 //! bad logs, which exit 2 with the reason and write nothing.
 
-#[path = "common.rs"]
-mod common;
-
-use common::{Table, root, run_in, scenario, stderr};
+use crate::common::{Table, root, run_in, scenario, stderr};
 use std::path::{Path, PathBuf};
 
 fn fixture(name: &str) -> PathBuf {
@@ -102,7 +99,7 @@ fn expect_bad(dir: &Path, args: &[&str], needle: &str) {
         err.contains(needle),
         "{args:?}: expected `{needle}` in\n{err}"
     );
-    let left: Vec<String> = common::files(dir)
+    let left: Vec<String> = crate::common::files(dir)
         .into_iter()
         .filter(|f| f.contains("out"))
         .collect();

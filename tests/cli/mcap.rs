@@ -1,10 +1,7 @@
 //! `auv run -o X.mcap`: what Foxglove needs (well-known schemas, JSON encoding, nanosecond
 //! log times, frames) and exact agreement with the CSV of the same run.
 
-#[path = "common.rs"]
-mod common;
-
-use common::*;
+use crate::common::*;
 use serde_json::Value;
 use std::collections::BTreeMap;
 

@@ -1,9 +1,6 @@
 //! `auv run` end to end: the shipped scenarios, their CSV and MCAP files, checked in numbers.
 
-#[path = "common.rs"]
-mod common;
-
-use common::*;
+use crate::common::*;
 use std::f64::consts::PI;
 use std::path::Path;
 

@@ -1,10 +1,7 @@
 //! `auv sweep`: reproducible whatever `--jobs`, failed runs recorded, interruption and
 //! `--resume`, per-run trajectories.
 
-#[path = "common.rs"]
-mod common;
-
-use common::*;
+use crate::common::*;
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};

@@ -1,9 +1,6 @@
 //! `auv vehicles` and `auv linearize`, including an installed binary away from the workspace.
 
-#[path = "common.rs"]
-mod common;
-
-use common::*;
+use crate::common::*;
 use serde_json::Value;
 
 #[test]

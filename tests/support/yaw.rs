@@ -2,7 +2,7 @@
 //! vehicle, `m r' + d1 r + d2 |r| r + g = N`, `psi' = r` (Matsya eq. 80 with the kinematics
 //! at zero roll and pitch), simulated here by its own RK4 (1 ms steps, the moment held
 //! between samples), independently of auv-core and auv-ident's simulators. Shared by
-//! `tests/ident_heading_only.rs` and `tests/cli/ident.rs` (`#[path]`).
+//! `tests/ident_heading_only.rs` and `tests/cli/ident.rs` (a module of both test binaries).
 
 #![allow(dead_code)]
 
