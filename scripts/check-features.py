@@ -1,9 +1,9 @@
-"""Checks that `cargo build -p auv-cli` (the README's first command) resolves the same features
-for every dependency it shares with the workspace's test build (`cargo test --workspace`), so
-that the test build reuses the CLI's compiled dependencies instead of compiling them again.
+"""Checks that `cargo build -p auv-cli` (the README's first command) and maturin's build of
+auv-py resolve the same features for every dependency they share with the workspace's test
+build (`cargo test --workspace`), so that one build reuses what the other compiled.
 
 On a difference it prints the package and both feature sets and exits 1: pin the missing
-features in crates/auv-cli/Cargo.toml (build-time crates: crates/auv-vehicles/Cargo.toml).
+features in that front end's Cargo.toml (build-time crates: crates/auv-vehicles/Cargo.toml).
 """
 
 import re
@@ -27,16 +27,18 @@ def features(*args):
     return found
 
 
-cli = features("-p", "auv-cli", "-e", "normal,build")
 workspace = features("--workspace", "-e", "normal,build,dev")
-bad = [
-    f"  {p}: CLI {sorted(cli[p])}, workspace {sorted(workspace.get(p, set()))}"
-    for p in sorted(cli)
-    if not cli[p] <= workspace.get(p, set())
-]
+bad = []
+for front in ("auv-cli", "auv-py"):
+    alone = features("-p", front, "-e", "normal,build")
+    bad += [
+        f"  {front}: {p}: alone {sorted(alone[p])}, workspace {sorted(workspace.get(p, set()))}"
+        for p in sorted(alone)
+        if not alone[p] <= workspace.get(p, set())
+    ]
 if bad:
-    print("check-features: the CLI's build and the workspace's test build resolve different "
-          "features (pin them in crates/auv-cli/Cargo.toml):", file=sys.stderr)
+    print("check-features: a front end built alone and the workspace's test build resolve "
+          "different features (pin them in its Cargo.toml):", file=sys.stderr)
     print("\n".join(bad), file=sys.stderr)
     sys.exit(1)
-print(f"check-features: auv-cli and the workspace resolve the same features for {len(cli)} packages")
+print("check-features: auv-cli and auv-py built alone resolve the workspace's features")
