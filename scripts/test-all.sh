@@ -6,9 +6,9 @@ cd "$(dirname "$0")/.."
 export CARGO_TERM_COLOR="${CARGO_TERM_COLOR:-never}"
 
 # Benchmarks are not tests: their short CI variants run from .ci/run.
-# `--tests`: every target with `test = true` (the libraries and the two integration-test binaries,
-# tests/suite.rs and tests/cli/main.rs); targets without tests set `test = false` and are not
-# linked as test harnesses.
+# `--tests`: every target with `test = true` (the libraries and the integration-test binaries
+# tests/suite.rs, tests/diagnosis.rs and tests/cli/main.rs); targets without tests set
+# `test = false` and are not linked as test harnesses.
 cargo test --workspace --release --tests --examples
 cargo test --workspace --release --doc
 

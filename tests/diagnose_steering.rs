@@ -282,7 +282,7 @@ fn an_injected_candidate_list_is_used() {
 
 /// The detection-limit sweep: each effect at decreasing magnitudes (seed 51, the data of this
 /// file), printing whether it was named first. Run with
-/// `cargo test --release --workspace --test suite diagnose_steering::detection_limits -- --ignored --nocapture`
+/// `cargo test --release --workspace --test diagnosis diagnose_steering::detection_limits -- --ignored --nocapture`
 /// (about a minute). Measured (smallest magnitude named / largest missed):
 ///
 /// | effect | named at | missed at | against |

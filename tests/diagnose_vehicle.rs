@@ -16,61 +16,11 @@
 
 use crate::vehicle_gen;
 
-use auv_core::actuators::AdvanceSpeed;
-use auv_core::vehicle::{Current, Vehicle, VehicleParams};
-use auv_ident::data::Experiment;
+use auv_core::vehicle::{Current, Vehicle};
 use auv_ident::diagnose::{DiagnoseOptions, diagnose};
 use auv_ident::models::VehicleFile;
-use auv_ident::test_models::{SplitMix64, jittered_times};
 
-/// The shipped REMUS 100 with the propeller's advance speed taken through the water
-/// (`axial_relative`). The shipped file follows Fossen's code, whose advance speed is the
-/// speed over ground: in a current the thrust then depends on the current itself, which no
-/// current-free model reproduces (with it the diagnosis still names `ocean_current` first,
-/// but `V_c` comes out 15% low and `u` keeps a heading-correlated error of 4 times the noise:
-/// measured while writing this test).
-fn remus_file() -> VehicleParams {
-    let mut f = vehicle_gen::remus_file();
-    f.thrusters[0].advance_speed = AdvanceSpeed::AxialRelative;
-    f
-}
-
-/// Rudder steps of +-12 deg (random sign and a random fraction of it), held 15-30 s.
-fn rudder_program(t: &[f64], rng: &mut SplitMix64) -> Vec<f64> {
-    let amp = 12f64.to_radians();
-    let mut level = amp;
-    let mut next = rng.range(15.0, 30.0);
-    t.iter()
-        .map(|&tk| {
-            if tk >= next {
-                let sign = if level > 0.0 { -1.0 } else { 1.0 };
-                level = sign * amp * rng.range(0.5, 1.0);
-                next = tk + rng.range(15.0, 30.0);
-            }
-            level
-        })
-        .collect()
-}
-
-fn trial(truth: &Vehicle, seed: u64, secs: f64) -> Experiment {
-    trial_offset(truth, seed, secs, 0.0)
-}
-
-fn trial_offset(truth: &Vehicle, seed: u64, secs: f64, offset_rad: f64) -> Experiment {
-    let mut rng = SplitMix64::new(seed);
-    let n = (secs * 2.0) as usize;
-    let t = jittered_times(n, 0.5, 0.3, &mut rng);
-    let rudder = rudder_program(&t, &mut rng);
-    // Start at the steady speed over ground of the straight run, heading 20 deg.
-    let mut x0 = Vehicle::state_euler(
-        [0.0, 0.0, 10.0, 0.0, 0.0, 0.35],
-        [1.5, 0.0, 0.0, 0.0, 0.0, 0.0],
-    );
-    // Actuators at rest at their first commands (as the model's initial state assumes).
-    x0[12] = 20.0;
-    x0[13] = rudder[0] + offset_rad;
-    vehicle_gen::remus_record_offset("remus", truth, &t, rudder, offset_rad, x0, &mut rng)
-}
+use vehicle_gen::{remus_file_axial as remus_file, trial, trial_offset};
 
 #[test]
 fn remus_in_a_current_is_diagnosed_as_ocean_current() {

@@ -1,12 +1,13 @@
-//! The workspace's integration tests, as one test binary (one link of the crate graph instead of
-//! one per file; matklad, "Delete Cargo Integration Tests"). Each file of `tests/` is a module;
-//! run one with a filter: `cargo test --release --workspace --test suite diagnose_extended::`.
-//! The CLI's end-to-end tests are the other binary, `tests/cli/main.rs` (auv-cli's `cli` test).
+//! The workspace's integration tests of the libraries, as two test binaries instead of one per
+//! file (matklad, "Delete Cargo Integration Tests"): this one (the core, identification, the
+//! seed examples and the log readers) and `tests/diagnosis.rs` (the diagnosis, whose tests take
+//! most of the time; two binaries also compile in parallel). Each file of `tests/` is a module of
+//! one of them; run one with a filter: `cargo test --release --workspace --test suite
+//! ident_hugin::`. The CLI's end-to-end tests are `tests/cli/main.rs` (auv-cli's `cli` test).
 
 // Shared generators and the seed examples' code (the examples build the same files as binaries).
 #[path = "../examples/lib/common.rs"]
 mod common;
-mod diagnose_gen;
 #[path = "../examples/lib/gavia.rs"]
 mod gavia;
 #[path = "../examples/lib/hugin.rs"]
@@ -32,12 +33,6 @@ mod core_remus100;
 mod core_vehicle;
 mod core_vehicle_dynamics;
 mod core_wrench;
-mod diagnose_dof;
-mod diagnose_extended;
-mod diagnose_report;
-mod diagnose_seeds;
-mod diagnose_steering;
-mod diagnose_vehicle;
 mod examples_gavia;
 mod examples_hugin;
 mod examples_mako;
