@@ -338,3 +338,60 @@ fn fits_the_ocean_current_from_zero() {
     assert!((s - speed).abs() < 1.96 * ss, "speed {s} +- {ss}");
     assert!((b - beta).abs() < 1.96 * sb, "direction {b} +- {sb}");
 }
+
+/// A free rudder time constant far shorter than the steps that the state's error control
+/// takes on a steady run: REMUS at 1200 rpm with one rudder step at 10 s, then 290 s of a
+/// steady turn, sampled at 2 Hz, `fins.delta_r.time_constant_s` free at 0.013 s. The step
+/// limit of `OeModel::max_step` (3 T) keeps the sensitivities finite and equal to central
+/// differences of the simulated outputs (to 1e-3 of their largest value: the difference
+/// quotient of two simulations at rtol 1e-6). Without it Dormand-Prince's steps grow beyond
+/// its stability limit (h > 3.3 T) once the fin rests at its command: here the yaw rate's
+/// sensitivity is then off by 1.2 % of the largest at 12.5 s, and after the longer steady
+/// stretches of the REMUS BG diagnosis (round 3) the sensitivities went to infinity.
+#[test]
+fn sensitivities_of_a_fast_free_fin_lag_stay_finite_on_a_steady_run() {
+    use auv_ident::sim::Direction;
+    let file = remus_file();
+    let truth = Vehicle::new(&file).unwrap();
+    let mut rng = SplitMix64::new(7);
+    let t: Vec<f64> = (0..600).map(|k| k as f64 * 0.5).collect();
+    let rudder: Vec<f64> = t
+        .iter()
+        .map(|&tk| if tk < 10.0 { 0.0 } else { 0.1 })
+        .collect();
+    let mut x0 = Vehicle::state_euler(
+        [0.0, 0.0, 10.0, 0.0, 0.0, 0.0],
+        [1.5, 0.0, 0.0, 0.0, 0.0, 0.0],
+    );
+    x0[12] = 20.0;
+    let e = remus_record("steady", &truth, &t, rudder, x0, &mut rng);
+    let model = VehicleModel::from_params(&file, &["fins.delta_r.time_constant_s"]).unwrap();
+    let p = [0.013];
+    assert!((model.max_step(&p) - 0.039).abs() < 1e-12);
+    let control = sim::default_step_control();
+    let x0m = sim::initial_state(&model, &e, &p);
+    let s = sim::simulate(&model, &e, &p, &x0m, &[Direction::Param(0)], &control).unwrap();
+    let h = 1e-4 * p[0];
+    let plus = sim::simulate(&model, &e, &[p[0] + h], &x0m, &[], &control).unwrap();
+    let minus = sim::simulate(&model, &e, &[p[0] - h], &x0m, &[], &control).unwrap();
+    let ny = model.outputs().len();
+    let mut largest = 0f64;
+    for k in 0..t.len() {
+        for c in 0..ny {
+            let d = s.sensitivity(k, c, 0);
+            assert!(d.is_finite(), "sample {k} channel {c}: {d}");
+            largest = largest.max(d.abs());
+        }
+    }
+    assert!(largest > 0.0);
+    for k in 0..t.len() {
+        for c in 0..ny {
+            let fd = (plus.output(c)[k] - minus.output(c)[k]) / (2.0 * h);
+            let d = s.sensitivity(k, c, 0);
+            assert!(
+                (d - fd).abs() <= 1e-3 * largest,
+                "sample {k} channel {c}: {d} vs {fd} (largest {largest})"
+            );
+        }
+    }
+}

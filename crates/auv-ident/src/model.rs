@@ -142,7 +142,24 @@ pub trait OeModel: Equations<f64> + Equations<Dual> + Equations<DualL> + Send + 
     fn is_affine(&self) -> bool {
         false
     }
+    /// The largest integration step, s, at parameters `p`: the model's fastest mode that is
+    /// known in closed form (a first-order actuator `T a' = c - a` has `lambda = -1/T`), times
+    /// [`STABLE_STEPS`]. The step control judges the error of the state alone, so where a
+    /// state rests at its equilibrium nothing else keeps an explicit Runge-Kutta step inside
+    /// its stability region, and the sensitivities riding along would grow without bound (a
+    /// REMUS fin lag fitted to 0.013 s gave infinite sensitivities after a long steady
+    /// stretch). The limit depends on `p` only, so a simulation takes the same steps with and
+    /// without sensitivities. Default: no limit.
+    fn max_step(&self, p: &[f64]) -> f64 {
+        let _ = p;
+        f64::INFINITY
+    }
 }
+
+/// Steps per time constant of the fastest first-order mode ([`OeModel::max_step`]):
+/// Dormand-Prince 5(4) is stable on the negative real axis up to `h |lambda|` of about 3.3;
+/// at 3 its amplification is 0.57.
+pub const STABLE_STEPS: f64 = 3.0;
 
 macro_rules! forward_model {
     ($ptr:ty) => {
@@ -183,6 +200,9 @@ macro_rules! forward_model {
             }
             fn is_affine(&self) -> bool {
                 (**self).is_affine()
+            }
+            fn max_step(&self, p: &[f64]) -> f64 {
+                (**self).max_step(p)
             }
         }
     };

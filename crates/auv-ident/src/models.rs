@@ -610,4 +610,7 @@ impl OeModel for NamedModel {
     fn is_affine(&self) -> bool {
         each!(self, m => m.is_affine())
     }
+    fn max_step(&self, p: &[f64]) -> f64 {
+        each!(self, m => m.max_step(p))
+    }
 }

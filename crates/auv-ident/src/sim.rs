@@ -353,6 +353,7 @@ pub fn simulate_measured<M: OeModel + ?Sized>(
     // then agrees with the full simulation at the accepted point).
     let control = StepControl {
         error_dims: Some(d.nx),
+        h_max_secs: control.h_max_secs.min(model.max_step(p)),
         ..*control
     };
     let mut integ = Dopri5::<DVector<f64>>::dopri5(control, &z);

@@ -314,4 +314,7 @@ impl<M: OeModel> OeModel for PerDirection<M> {
     fn is_affine(&self) -> bool {
         self.0.is_affine()
     }
+    fn max_step(&self, p: &[f64]) -> f64 {
+        self.0.max_step(p)
+    }
 }

@@ -9,7 +9,7 @@
 //! [`VehicleParam::parse`].
 
 use crate::error::{Error, Result};
-use crate::model::{Equations, OeModel, ParamSpec};
+use crate::model::{Equations, OeModel, ParamSpec, STABLE_STEPS};
 use auv_core::Real;
 use auv_core::vehicle::param::{ParamVehicle, VehicleParam};
 use auv_core::vehicle::{Vehicle, VehicleParams, idx};
@@ -213,6 +213,23 @@ impl<T: Real> Equations<T> for VehicleModel {
 impl OeModel for VehicleModel {
     fn name(&self) -> String {
         "vehicle".to_string()
+    }
+    /// [`STABLE_STEPS`] times the shortest actuator time constant (a free one at its value in
+    /// `p`); direct actuators (a wrench without a lag) have none.
+    fn max_step(&self, p: &[f64]) -> f64 {
+        let actuators = self.vehicle.vehicle().actuators();
+        let shortest = actuators
+            .iter()
+            .enumerate()
+            .map(|(k, a)| {
+                self.params
+                    .iter()
+                    .position(|q| *q == VehicleParam::TimeConstant(k))
+                    .map_or(a.time_constant_s(), |j| p[j])
+            })
+            .filter(|&tc| tc > 0.0)
+            .fold(f64::INFINITY, f64::min);
+        STABLE_STEPS * shortest
     }
     fn states(&self) -> Vec<String> {
         RIGID_BODY_STATES

@@ -99,6 +99,9 @@ impl OeModel for DynamicOutputs {
     fn initial_state(&self, first: &dyn Fn(&str) -> Option<f64>, p: &[f64], x0: &mut [f64]) {
         self.model.initial_state(first, p, x0)
     }
+    fn max_step(&self, p: &[f64]) -> f64 {
+        self.model.max_step(p)
+    }
 }
 
 /// The start of the nominal fit: given values, else the HUGIN start for `steering`, else

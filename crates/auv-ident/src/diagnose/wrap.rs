@@ -246,6 +246,13 @@ pub trait Extension: Send + Sync + 'static {
     fn affine(&self) -> bool {
         false
     }
+
+    /// The largest integration step of the extended model ([`OeModel::max_step`]), given
+    /// the wrapped model's `inner` (default: the wrapped model's).
+    fn max_step(&self, inner: f64, own: &[f64]) -> f64 {
+        let _ = own;
+        inner
+    }
 }
 
 /// A model wrapped by an [`Extension`]: the one generic place that forwards names,
@@ -324,6 +331,10 @@ impl<E: Extension> OeModel for Wrapped<E> {
     }
     fn is_affine(&self) -> bool {
         self.ext.affine() && self.inner.is_affine()
+    }
+    fn max_step(&self, p: &[f64]) -> f64 {
+        let n = self.names.n_inner;
+        self.ext.max_step(self.inner.max_step(&p[..n]), &p[n..])
     }
 }
 

@@ -69,6 +69,9 @@ impl Extension for Lag {
     fn affine(&self) -> bool {
         true
     }
+    fn max_step(&self, inner: f64, own: &[f64]) -> f64 {
+        inner.min(crate::model::STABLE_STEPS * own[0])
+    }
 }
 
 /// The vehicle file's time constant path of `input` and its value, when the vehicle has
