@@ -136,9 +136,10 @@ KNOWN_MISSES = {
     # sensitivity before the decompositions were bounded; it now takes about 30 s.)
     "bg": "BG right, then a false thrust_asymmetry(delta_s): the CG moves in the restoring "
     "moment only (issue 14, open)",
-    "rudder_asymmetry": "a negative rudder at 0.8 of the positive gain is not named on REMUS: "
-    "no candidate passes the thresholds (issue 14, open)",
 }
+# (A rudder asymmetry, the negative side at 0.8 of the positive gain, was missed here until the
+# integration steps were limited by the fastest actuator mode (OeModel::max_step): the
+# sensitivities of the fins' states had been wrong on steady stretches.)
 
 PARAMS = [
     pytest.param(
