@@ -117,8 +117,9 @@ fn ci_variant() {
         "{}",
         d.text()
     );
-    // Issue 14's target is 5 s on this machine (not met: BENCHMARKS.md); this bound only
-    // catches a hang or a gross slowdown.
+    // Issue 14's target is 5 s on this machine (3.2 s on this rudder-only record, not met on
+    // the three-actuator ones: BENCHMARKS.md); this bound only catches a hang or a gross
+    // slowdown.
     assert!(secs < 120.0, "REMUS diagnosis took {secs} s");
 }
 
