@@ -355,18 +355,24 @@ fn an_offset_the_data_cannot_tell_from_a_sway_force_is_reported_as_confounded() 
 }
 
 /// Coverage of the 95% intervals over 40 seeds for each effect: the effect's parameters and
-/// the extended model's coefficients hold the truth in at least 33 of the 40 records (82.5%:
-/// with a true coverage of 95%, fewer than 34 of 40 happens with probability 5%). Each
-/// record is diagnosed with its effect as the only candidate (the search itself is tested
-/// above; here it is the intervals).
+/// the extended model's coefficients hold the truth in at least 36 of the 40 records (issue
+/// 13's 90 %; with a true coverage of 95 %, fewer than 36 of 40 happens with probability
+/// 14 %, but the seeds are fixed and the diagnosis deterministic, so the counts below are
+/// what the test sees). A record whose effect is not named covers nothing. Each record is
+/// diagnosed with its effect as the only candidate (the search itself is tested above; here
+/// it is the intervals).
 ///
-/// The dead time is not in this test: its profile interval and the coefficients' intervals at
-/// the profiled delay covered the truth in only 27 of 40 records (the coefficients' intervals
-/// are conditional on the delay). Stated in docs/diagnosis.md as a known limit.
+/// Measured (seeds 1000-1039): the offset's `delta_r_0` 39/40 and its coefficients 38-39/40;
+/// the current's `V_c`, `beta_c` 39/40 and its coefficients 36-37/40; the dead time's
+/// `tau_d_delta_r` 38/40 (its profile interval), the yaw equation's `a21`, `a22`, `b2`
+/// 36-37/40, but the sway equation's `a11`, `a12`, `b1` only 31-33/40: with a dead time their
+/// errors are 1.4 times their standard errors (not a slope along the delay's valley: that is
+/// in their intervals; docs/diagnosis.md, known limits). Asserted: at least 36 of 40 (issue
+/// 13's 90 %), the dead time's sway coefficients at least 30.
 #[test]
 fn intervals_cover_the_truth() {
     type Make = fn() -> (Hidden, Vec<(&'static str, f64)>);
-    let cases: [(&str, Make); 2] = [
+    let cases: [(&str, Make); 3] = [
         ("control_offset", || {
             (
                 Hidden {
@@ -383,6 +389,15 @@ fn intervals_cover_the_truth() {
                     ..Default::default()
                 },
                 vec![("V_c", 0.15), ("beta_c", 0.7)],
+            )
+        }),
+        ("actuator_delay", || {
+            (
+                Hidden {
+                    delay: Some(1.5),
+                    ..Default::default()
+                },
+                vec![("tau_d_delta_r", 1.5)],
             )
         }),
     ];
@@ -427,14 +442,12 @@ fn intervals_cover_the_truth() {
         for (k, ((n, _), c)) in params.iter().zip(&covered).enumerate() {
             let frac = *c as f64 / seeds as f64;
             eprintln!("{effect:<16} {n:<14} coverage {frac:.3}");
-            // With a current, the coefficients' intervals cover the truth in only 30-32 of 40
-            // records (measured; docs/diagnosis.md, known limits): its own parameters are
-            // asserted, the coefficients printed.
-            let asserted = effect != "ocean_current" || k < own.len();
-            if asserted && *c < 33 {
-                failures.push(format!("{effect} {n}: {frac:.3}"));
+            let known_limit = effect == "actuator_delay" && matches!(*n, "a11" | "a12" | "b1");
+            let least = if known_limit { 30 } else { 36 };
+            if *c < least {
+                failures.push(format!("{effect} {n}: {frac:.3} (k = {k})"));
             }
         }
     }
-    assert!(failures.is_empty(), "coverage below 33 of 40: {failures:?}");
+    assert!(failures.is_empty(), "coverage below 36 of 40: {failures:?}");
 }

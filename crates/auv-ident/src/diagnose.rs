@@ -263,6 +263,72 @@ fn noise_levels(outputs: &[String], train: &[Experiment]) -> Vec<f64> {
         .collect()
 }
 
+/// The outcome of the command-timing fit on a stage.
+enum TimingFit {
+    /// Placed: the stage with the phase, the phase `(name, value, standard error)`, its 95%
+    /// interval and the profile's grid.
+    Placed(Box<Stage>, (String, f64, f64), (f64, f64), Option<Vec<f64>>),
+    /// The data says so, but the fit is implausible (the phase took up a model error).
+    Implausible,
+    /// The data does not say so.
+    NotPlaced,
+}
+
+/// Fits the command timing (`effect`) on `stage`: placed when the data says so (strong
+/// evidence, the BIC threshold, and an interval that excludes the rows themselves), unless
+/// the fit is implausible: then the phase took up an error of the model (a current, a
+/// dead time), and is fitted again once an effect is accepted.
+fn place_timing(
+    effect: &Arc<dyn Effect>,
+    stage: &Stage,
+    base: &str,
+    valid: &[Experiment],
+    settings: &FitSettings,
+    thresholds: &Thresholds,
+) -> TimingFit {
+    let no_residuals: Vec<search::ChannelResiduals> = Vec::new();
+    let accepted = stage.chain.labels();
+    let ctx = Context {
+        base_model: base,
+        model: stage.chain.model(),
+        params: &stage.fit.params,
+        train: &stage.train,
+        residuals: &no_residuals,
+        accepted: &accepted,
+        actuator: None,
+        vehicle: stage.chain.vehicle(),
+    };
+    let grid = effect.profile(&ctx);
+    let mut c = round(
+        &[(effect.clone(), None)],
+        &[1.0],
+        stage,
+        &ctx,
+        valid,
+        settings,
+    );
+    match c.pop().map(|c| c.outcome) {
+        Some(Outcome::Fitted(f))
+            if f.delta_bic <= thresholds.max_delta_bic && f.intervals[0].0 > 0.0 =>
+        {
+            if !f.plausibility.passed {
+                return TimingFit::Implausible;
+            }
+            let mut st = f.stage;
+            st.restart = stage.restart.clone();
+            TimingFit::Placed(Box::new(st), f.own[0].clone(), f.intervals[0], grid)
+        }
+        _ => TimingFit::NotPlaced,
+    }
+}
+
+/// The command timing's words: the fitted phase and its interval.
+fn timing_sentence(phase: f64, (lo, hi): (f64, f64)) -> String {
+    format!(
+        "; the fitted switch phase is {phase:.2} of the interval (95%: {lo:.2}-{hi:.2}), and each switch is placed there"
+    )
+}
+
 /// Diagnoses `opts.model` on `data`, holding out `validation` (or the last
 /// `1 - train_fraction` of each experiment when `None`).
 ///
@@ -295,13 +361,15 @@ pub fn diagnose(
     let mut named = NamedModel::resolve(&opts.model, opts.vehicle.as_ref(), &train, opts.u0)?;
     named.check_columns(&train)?;
     named.check_columns(&valid)?;
-    let (start, _method) = nominal::start(&named, &train, &opts.start);
+    let (start, method) = nominal::start(&named, &train, &opts.start);
     named.set_start(&start)?;
     let vehicle = match &named {
         NamedModel::Vehicle(v) => Some((**v).clone()),
         _ => None,
     };
     let nominal_model = nominal::dyn_model(named);
+    let nominal_model_names: Vec<String> =
+        nominal_model.params().into_iter().map(|p| p.name).collect();
     let outputs = nominal_model.outputs();
     let sigma = noise_levels(&outputs, &train);
     let settings_oe = opts.oe.clone();
@@ -319,6 +387,7 @@ pub fn diagnose(
         base,
         reference: None,
         nominal: (&[], &[]),
+        prior: None,
         screen: nominal_model.states().len() >= SCREEN_STATES,
     };
     // 1. Nominal fit, checked against the model at its start values. A start that fails (a
@@ -345,7 +414,14 @@ pub fn diagnose(
         &sigma,
         &opts.oe.step_control,
     )?;
-    let prior = plausibility::reference(&nominal_model, &start, &train);
+    let mut prior = plausibility::reference(&nominal_model, &start, &train);
+    // A start estimated from the same data (HUGIN, equation error) carries the data's
+    // flaws: it is a reference for stability, not for the controls' signs (a current or a
+    // dead time can turn the sign of its weaker steady gains). A vehicle file, a given
+    // start and the model's defaults are references for both.
+    if matches!(method.as_str(), "hugin" | "equation_error") {
+        prior.control.clear();
+    }
     // The start values serve only where they are themselves plausible (a vehicle file, the
     // model's defaults; not an equation-error start with a negative damping).
     let start_plausible = plausibility::check(
@@ -387,6 +463,7 @@ pub fn diagnose(
     let commands = excited_actuators(&**nominal.chain.model(), &train);
     let mut timing_grid: Option<Vec<f64>> = None;
     let mut timing_placed = false;
+    let mut timing_deferred: Option<Arc<dyn Effect>> = None;
     let switches = timing::switches(&train, &commands, &outputs);
     let nominal = if switches.uncertain() && !opts.command_timing {
         symptoms_text.push(format!(
@@ -395,43 +472,30 @@ pub fn diagnose(
         ));
         nominal
     } else if switches.uncertain() {
-        let no_residuals: Vec<search::ChannelResiduals> = Vec::new();
-        let ctx = Context {
-            base_model: base,
-            model: nominal.chain.model(),
-            params: &nominal.fit.params,
-            train: &nominal.train,
-            residuals: &no_residuals,
-            accepted: &[],
-            actuator: None,
-            vehicle: nominal.chain.vehicle(),
-        };
         let effect: Arc<dyn Effect> = Arc::new(timing::CommandTiming {
             inputs: commands.clone(),
         });
         settings.reference = Some(&prior);
-        timing_grid = effect.profile(&ctx);
-        let mut c = round(&[(effect, None)], &[1.0], &nominal, &ctx, &valid, &settings);
+        let placed = place_timing(&effect, &nominal, base, &valid, &settings, &opts.thresholds);
         settings.reference = None;
         let mut sentence = switches.sentence();
-        let next = match c.pop().map(|c| c.outcome) {
-            // Placed when the data says so: strong evidence (the BIC threshold) and an
-            // interval that excludes the rows themselves.
-            Some(Outcome::Fitted(f))
-                if f.delta_bic <= opts.thresholds.max_delta_bic && f.intervals[0].0 > 0.0 =>
-            {
-                let (lo, hi) = f.intervals[0];
-                sentence.push_str(&format!(
-                    "; the fitted switch phase is {:.2} of the interval (95%: {:.2}-{:.2}), and each switch is placed there",
-                    f.own[0].1, lo, hi
-                ));
-                profiled.push((f.own[0].0.clone(), f.own[0].2, f.intervals[0]));
+        let next = match placed {
+            TimingFit::Placed(st, own, iv, grid) => {
+                sentence.push_str(&timing_sentence(own.1, iv));
+                profiled.push((own.0, own.2, iv));
                 timing_placed = true;
-                let mut st = f.stage;
-                st.restart = nominal.restart.clone();
-                st
+                timing_grid = grid;
+                *st
             }
-            _ => nominal,
+            TimingFit::Implausible => {
+                // The phase took up a model error: tried again once an effect is accepted.
+                sentence.push_str(
+                    "; the switch phase is not fitted yet: its fit on the nominal model is implausible",
+                );
+                timing_deferred = Some(effect);
+                nominal
+            }
+            TimingFit::NotPlaced => nominal,
         };
         symptoms_text.push(sentence);
         next
@@ -453,6 +517,10 @@ pub fn diagnose(
     let nominal_params = nominal.fit.params.clone();
     settings.reference = Some(&reference);
     settings.nominal = (&nominal_names, &nominal_params);
+    let prior_names: Vec<String> = nominal_model_names;
+    if start_plausible {
+        settings.prior = Some((&prior_names, &start));
+    }
     // 2-5. The loop.
     let mut stage = nominal.clone();
     let mut rounds = Vec::new();
@@ -560,16 +628,34 @@ pub fn diagnose(
             seconds: t_round.elapsed().as_secs_f64(),
         });
         match accepted {
-            Some((_, mut next)) => {
-                // The command timing again, with the accepted effect in the model (the
-                // nominal model's errors had pulled it), now from the rows themselves on:
-                // an unmodelled effect can have pulled the nominal's phase off zero.
-                if let Some(grid) = timing_grid
+            Some((label, mut next)) => {
+                // The command timing deferred from the nominal fit, with the accepted effect.
+                if let Some(effect) = timing_deferred.take() {
+                    match place_timing(&effect, &next, base, &valid, &settings, &opts.thresholds) {
+                        TimingFit::Placed(st, own, iv, grid) => {
+                            symptoms_text.push(format!(
+                                "with {label}: the command timing is fitted{}",
+                                timing_sentence(own.1, iv)
+                            ));
+                            profiled.push((own.0, own.2, iv));
+                            timing_placed = true;
+                            timing_grid = grid;
+                            let restart = next.restart.clone();
+                            next = *st;
+                            next.restart = restart;
+                        }
+                        TimingFit::Implausible | TimingFit::NotPlaced => {}
+                    }
+                } else if let Some(grid) = timing_grid
                     .as_ref()
+                    .filter(|_| timing_placed)
                     .map(|g| std::iter::once(0.0).chain(g.iter().copied()).collect())
                     && let Some((better, se, iv)) =
                         search::reprofile(&next, timing::PHASE, grid, &train, &valid, &settings)
                 {
+                    // The command timing again, with the accepted effect in the model (the
+                    // nominal model's errors had pulled it), now from the rows themselves on:
+                    // an unmodelled effect can have pulled the nominal's phase off zero.
                     next = better;
                     if let Some(p) = profiled.iter_mut().find(|p| p.0 == timing::PHASE) {
                         (p.1, p.2) = (se, iv);

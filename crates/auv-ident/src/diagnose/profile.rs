@@ -42,9 +42,12 @@ pub struct Profile {
     /// The profile `(value, cost)`, sorted by value.
     pub curve: Vec<(f64, f64)>,
     /// `d theta / d g` along the profile's valley at the minimum (every parameter, model
-    /// order), from the fits either side of it: how the other parameters move with the
-    /// profiled one, so that their intervals can carry its uncertainty.
+    /// order), from the fits either side of it about half the interval away (nearer fits
+    /// differ by their convergence more than by the valley): how the other parameters move
+    /// with the profiled one, so that their intervals can carry its uncertainty.
     pub slope: Option<Vec<f64>>,
+    /// The fits of the search: `(value, every parameter in model order)`.
+    pub points: Vec<(f64, Vec<f64>)>,
     /// The curvature `c''/2` of the parabola through the bracketing fits.
     pub curvature: Option<f64>,
     /// The grid step near the minimum.
@@ -156,29 +159,12 @@ pub fn search(
     } else {
         1.0
     };
-    let mut curvature = None;
-    for _ in 0..REFINE_STEPS {
-        let Some((i0, i1, i2)) = bracket(&fits) else {
-            break;
-        };
-        let (a, b, c) = (&fits[i0], &fits[i1], &fits[i2]);
-        curvature = curv((a.0, a.1.cost), (b.0, b.1.cost), (c.0, c.1.cost));
-        let Some(v) = vertex((a.0, a.1.cost), (b.0, b.1.cost), (c.0, c.1.cost)) else {
-            break;
-        };
-        // Converged: the vertex is within a thousandth of the grid step of a fitted value.
-        if !(v > a.0 && v < c.0) || fits.iter().any(|f| (f.0 - v).abs() < 1e-3 * h) {
-            break;
-        }
-        let from = b.1.params.clone();
-        match prob.fit_at(v, &from, &prob.oe, data_at) {
-            Some(f) => fits.push(f),
-            None => break,
-        }
-    }
-    // 3. Polish: a bisection around the best fit (steps of a quarter down to a sixteenth of
-    //    the grid step), for where the parabola stops at a kink of the profile.
     let (first, last) = (grid[0], grid[grid.len() - 1]);
+    let mut curvature = None;
+    refine(prob, data_at, &mut fits, &mut curvature, h, (first, last));
+    // 3. Polish: a bisection around the best fit (steps of a quarter down to a sixteenth of
+    //    the grid step), for where the parabola stops at a kink of the profile, then the
+    //    parabolic refinement again from the polished bracket.
     let mut step = 0.25 * h;
     for _ in 0..POLISH_LEVELS {
         let Some(b) = fits.iter().min_by(|a, b| a.1.cost.total_cmp(&b.1.cost)) else {
@@ -199,16 +185,8 @@ pub fn search(
             step *= 0.5;
         }
     }
-    let slope = bracket(&fits).and_then(|(i0, _, i2)| {
-        let (a, c) = (&fits[i0], &fits[i2]);
-        (c.0 > a.0).then(|| {
-            a.1.params
-                .iter()
-                .zip(&c.1.params)
-                .map(|(x, y)| (y - x) / (c.0 - a.0))
-                .collect()
-        })
-    });
+    refine(prob, data_at, &mut fits, &mut curvature, h, (first, last));
+    let points: Vec<(f64, Vec<f64>)> = fits.iter().map(|f| (f.0, f.1.params.clone())).collect();
     for (g, f, _) in &fits {
         match curve.iter_mut().find(|(x, _)| (x - g).abs() < 1e-12) {
             Some(c) => c.1 = f.cost,
@@ -233,7 +211,8 @@ pub fn search(
         interval: (value, value),
         std_error: 0.0,
         curve,
-        slope,
+        slope: None,
+        points,
         curvature,
         step: h,
     };
@@ -268,7 +247,25 @@ impl Profile {
         }
         self.interval = (lo, hi);
         self.std_error = (hi - lo) / (2.0 * 1.959_963_984_540_054);
+        self.slope = valley_slope(&self.points, value, 0.5 * (hi - lo));
     }
+}
+
+/// `d theta / d g` from the fits nearest `value - w` below and `value + w` above `value`.
+fn valley_slope(points: &[(f64, Vec<f64>)], value: f64, w: f64) -> Option<Vec<f64>> {
+    let nearest = |target: f64, below: bool| {
+        points
+            .iter()
+            .filter(|p| if below { p.0 < value } else { p.0 > value })
+            .min_by(|a, b| (a.0 - target).abs().total_cmp(&(b.0 - target).abs()))
+    };
+    let (a, c) = (nearest(value - w, true)?, nearest(value + w, false)?);
+    Some(
+        a.1.iter()
+            .zip(&c.1)
+            .map(|(x, y)| (y - x) / (c.0 - a.0))
+            .collect(),
+    )
 }
 
 /// The grid for the scan: all of it for an exactly simulated model, else every k-th value
@@ -289,6 +286,62 @@ pub fn thin(grid: &[f64], exact: bool) -> Vec<f64> {
 
 /// Most successive parabolic steps of the refinement.
 const REFINE_STEPS: usize = 8;
+
+type Fits = Vec<(f64, OeReport, Vec<Experiment>)>;
+
+/// Successive parabolic interpolation on the three fits that bracket the least cost (the
+/// profile has small kinks where a shifted switch crosses a sample, so one parabola over the
+/// grid step is not enough). A best fit without a neighbour on one side gets one there, a
+/// grid step `h` away (within `range`), so the bracket is never left open. Sets `curvature`
+/// to the last bracket's.
+fn refine(
+    prob: &ProfileProblem,
+    data_at: &dyn Fn(f64) -> Result<Vec<Experiment>>,
+    fits: &mut Fits,
+    curvature: &mut Option<f64>,
+    h: f64,
+    (first, last): (f64, f64),
+) {
+    let mut widened = 0;
+    let mut steps = 0;
+    while steps < REFINE_STEPS {
+        let Some(best) = (0..fits.len()).min_by(|&a, &b| fits[a].1.cost.total_cmp(&fits[b].1.cost))
+        else {
+            return;
+        };
+        let Some((i0, i1, i2)) = bracket(fits) else {
+            // Open on one side: a fit a grid step beyond the best, where the range allows.
+            let g = fits[best].0;
+            let has_left = fits.iter().any(|f| f.0 < g);
+            let next = if has_left { g + h } else { g - h };
+            if widened >= 2 || next < first - 1e-12 || next > last + 1e-12 {
+                return;
+            }
+            widened += 1;
+            let from = fits[best].1.params.clone();
+            match prob.fit_at(next.clamp(first, last), &from, &prob.oe, data_at) {
+                Some(f) => fits.push(f),
+                None => return,
+            }
+            continue;
+        };
+        steps += 1;
+        let (a, b, c) = (&fits[i0], &fits[i1], &fits[i2]);
+        *curvature = curv((a.0, a.1.cost), (b.0, b.1.cost), (c.0, c.1.cost));
+        let Some(v) = vertex((a.0, a.1.cost), (b.0, b.1.cost), (c.0, c.1.cost)) else {
+            return;
+        };
+        // Converged: the vertex is within a thousandth of the grid step of a fitted value.
+        if !(v > a.0 && v < c.0) || fits.iter().any(|f| (f.0 - v).abs() < 1e-3 * h) {
+            return;
+        }
+        let from = b.1.params.clone();
+        match prob.fit_at(v, &from, &prob.oe, data_at) {
+            Some(f) => fits.push(f),
+            None => return,
+        }
+    }
+}
 
 /// Indices `(left, best, right)` of the fits that bracket the least cost (sorted by value):
 /// the best and its nearest neighbours on either side.

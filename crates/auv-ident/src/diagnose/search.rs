@@ -9,7 +9,7 @@ use super::profile::{self, ProfileProblem};
 use super::{Thresholds, round_gain};
 use crate::data::Experiment;
 use crate::error::{Error, Result};
-use crate::model::OeModel;
+use crate::model::{OeModel, ParamSpec};
 use crate::oe::{self, OeParams, OeReport, Weights};
 use crate::sim::{self, Simulation};
 use crate::validate::nrmse_fit;
@@ -199,6 +199,10 @@ pub struct FitSettings<'a> {
     pub reference: Option<&'a Reference>,
     /// The nominal fit's parameters by name: another start for an implausible candidate.
     pub nominal: (&'a [String], &'a [f64]),
+    /// The nominal model's start values by name, when they are plausible (a vehicle file,
+    /// the model's defaults, a plausible HUGIN or equation-error start): the start of last
+    /// resort for an implausible candidate, away from an implausible nominal fit's valley.
+    pub prior: Option<(&'a [String], &'a [f64])>,
     /// Screen the candidates before fitting them (models that are costly to integrate).
     pub screen: bool,
 }
@@ -637,6 +641,19 @@ fn candidate(
     }
 }
 
+/// The prior start of a candidate (see [`FitSettings::prior`]): the model's own coefficients
+/// at their start values, the accepted effects and the command timing at the stage's fit.
+fn prior_start(settings: &FitSettings, stage: &Stage, specs: &[ParamSpec]) -> Option<Vec<f64>> {
+    let (names, values) = settings.prior?;
+    let merged_names: Vec<String> = names
+        .iter()
+        .chain(&stage.fit.param_names)
+        .cloned()
+        .collect();
+    let merged: Vec<f64> = values.iter().chain(&stage.fit.params).copied().collect();
+    Some(by_name(specs, &merged_names, &merged))
+}
+
 /// The best (lowest-cost) successful fit of `model` from each start, or the last error.
 fn best_fit(
     model: &dyn OeModel,
@@ -700,6 +717,12 @@ fn fit_candidate(
             {
                 tries.push((full, &oe_params));
             }
+            // A stage that is itself implausible is a poor start: the prior start too.
+            if !stage.plausibility.passed
+                && let Some(p) = prior_start(settings, stage, &specs)
+            {
+                tries.extend(starts.iter().map(|s| (with_own(&p, s), &oe_params)));
+            }
             let fit = best_fit(&*model, &stage.train, tries)?;
             (fit, stage.train.clone(), None)
         }
@@ -761,13 +784,23 @@ fn fit_candidate(
         // Other starts: the nominal fit's parameters (before any accepted effect) and the
         // restart, with each of the effect's starts; the plausible fit of least cost wins.
         let nominal = by_name(&specs, settings.nominal.0, settings.nominal.1);
-        let mut tries: Vec<Vec<f64>> = starts.iter().map(|s| with_own(&nominal, s)).collect();
+        let mut tries: Vec<(Vec<f64>, &OeParams)> = starts
+            .iter()
+            .map(|s| (with_own(&nominal, s), &short))
+            .collect();
         if let Some((names, values)) = &stage.restart {
             let r = by_name(&specs, names, values);
-            tries.extend(starts.iter().map(|s| with_own(&r, s)));
+            tries.extend(starts.iter().map(|s| (with_own(&r, s), &short)));
         }
-        for start in tries {
-            let Ok(f) = oe::fit(&*model, &train, &start, short.clone()) else {
+        // The prior start: the model's own coefficients at their start values, the accepted
+        // effects and the command timing at the current fit's (a full fit: it starts far).
+        if stage.plausibility.passed
+            && let Some(p) = prior_start(settings, stage, &specs)
+        {
+            tries.extend(starts.iter().map(|s| (with_own(&p, s), &oe_params)));
+        }
+        for (start, o) in tries {
+            let Ok(f) = oe::fit(&*model, &train, &start, o.clone()) else {
                 continue;
             };
             let p = plausibility::check(

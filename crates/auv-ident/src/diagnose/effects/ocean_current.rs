@@ -23,7 +23,10 @@
 //! regression of the current model's velocity residual on `cos psi` and `sin psi`.
 //! Signature: the error follows heading, i.e. that regression's amplitude is more than three
 //! standard errors (with the residual's autocorrelation taken into account) and the fitted
-//! `V_c` is more than three standard errors from zero.
+//! `V_c` is more than three standard errors from zero. Where the current model's error is
+//! coloured (another error dominates it: the coefficients absorbed part of the current) and
+//! the extended model's is white, the regression is that of the extended model's partial
+//! residual (its error plus the current's own contribution to the output).
 
 use crate::diagnose::effect::{
     CandidateFit, Context, Effect, Signature, VehicleParamSpec, fmt_num,
@@ -141,6 +144,48 @@ fn residual_pairs(ctx: &Context, channel: &str) -> (Vec<(f64, f64)>, f64) {
         }
     }
     (pairs, if lag.1 > 0.0 { lag.0 / lag.1 } else { 0.0 })
+}
+
+/// Lag-one autocorrelation above which a residual is a dynamic error rather than noise.
+const COLOURED: f64 = 0.5;
+
+/// `(psi, partial residual)` of the candidate's output `c` (its residual plus the current's
+/// own contribution: the output at the fitted `V_c` minus the output at `V_c = 0`, same
+/// initial state), with the lag-one autocorrelation of the residual itself.
+fn partial_pairs(fit: &CandidateFit, c: usize) -> Option<(Vec<(f64, f64)>, f64)> {
+    let j = fit.report.param_names.iter().position(|n| n == "V_c")?;
+    let mut still = fit.report.params.clone();
+    still[j] = 0.0;
+    let control = crate::sim::default_step_control();
+    let name = fit.model.outputs().get(c)?.clone();
+    let (mut pairs, mut lag) = (Vec::new(), (0.0, 0.0));
+    for (k, e) in fit.train.iter().enumerate() {
+        let x0 = fit.report.initial_states.get(k)?;
+        let with = crate::sim::simulate(&**fit.model, e, &fit.report.params, x0, &[], &control)
+            .ok()?
+            .output(c);
+        let without = crate::sim::simulate(&**fit.model, e, &still, x0, &[], &control)
+            .ok()?
+            .output(c);
+        let (Some(m), Some(psi)) = (e.channel(&name), e.channel("psi")) else {
+            continue;
+        };
+        let mut prev: Option<f64> = None;
+        for i in 0..m.len().min(with.len()).min(without.len()).min(psi.len()) {
+            let r = m[i] - with[i];
+            if !(r.is_finite() && psi[i].is_finite() && without[i].is_finite()) {
+                continue;
+            }
+            pairs.push((psi[i], r + with[i] - without[i]));
+            if let Some(q) = prev {
+                lag.0 += q * r;
+            }
+            lag.1 += r * r;
+            prev = Some(r);
+        }
+    }
+    let lag1 = if lag.1 > 0.0 { lag.0 / lag.1 } else { 0.0 };
+    Some((pairs, lag1))
 }
 
 fn heading_span(ctx: &Context) -> f64 {
@@ -273,17 +318,38 @@ impl Effect for OceanCurrent {
         let (vc, vse) = fit.own("V_c");
         let (beta, _) = fit.own("beta_c");
         let zf = if vse > 0.0 { vc / vse } else { f64::INFINITY };
-        Signature::new(
-            z > 3.0 && zf > 3.0,
-            format!(
-                "the {} error follows heading: amplitude {} m/s ({:.1} standard errors) over a heading span of {:.0} deg; V_c = {} m/s towards {:.0} deg",
-                outputs[c],
-                fmt_num(amp),
-                z,
-                heading_span(ctx).to_degrees(),
-                fmt_num(vc),
-                beta.to_degrees().rem_euclid(360.0)
-            ),
-        )
+        let mut text = format!(
+            "the {} error follows heading: amplitude {} m/s ({:.1} standard errors) over a heading span of {:.0} deg; V_c = {} m/s towards {:.0} deg",
+            outputs[c],
+            fmt_num(amp),
+            z,
+            heading_span(ctx).to_degrees(),
+            fmt_num(vc),
+            beta.to_degrees().rem_euclid(360.0)
+        );
+        let mut follows = z > 3.0;
+        // A nominal error dominated by another model error (coloured: the current model's
+        // coefficients absorbed part of the current) hides the heading pattern in the
+        // nominal's residual. Then the candidate's own residual decides: where the extended
+        // model leaves a white error, its partial residual (that error plus the current's
+        // own contribution to the output) must follow heading.
+        if !follows
+            && lag1 > COLOURED
+            && let Some((partial, lag_c)) = partial_pairs(fit, c)
+            && lag_c < COLOURED
+            && let Some((a2, b2, se2)) = heading_regression(&partial, lag_c)
+        {
+            let z2 = if se2 > 0.0 {
+                a2.hypot(b2) / se2
+            } else {
+                f64::INFINITY
+            };
+            follows = z2 > 3.0;
+            text.push_str(&format!(
+                "; the nominal error is coloured (lag-one autocorrelation {lag1:.2}), the extended model's is not ({lag_c:.2}), and its partial residual follows heading: amplitude {} m/s ({z2:.1} standard errors)",
+                fmt_num(a2.hypot(b2))
+            ));
+        }
+        Signature::new(follows && zf > 3.0, text)
     }
 }
