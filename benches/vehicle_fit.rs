@@ -23,8 +23,7 @@
 #[path = "../tests/vehicle_gen/mod.rs"]
 mod vehicle_gen;
 
-use auv_core::actuators::AdvanceSpeed;
-use auv_core::vehicle::{Current, Vehicle, VehicleParams};
+use auv_core::vehicle::{Current, Vehicle};
 use auv_ident::data::Experiment;
 use auv_ident::model::OeModel;
 use auv_ident::oe::{self, OeParams, OeReport, Weights};
@@ -41,39 +40,14 @@ const PATHS: [&str; 3] = [
     "current.direction_rad",
 ];
 
-/// The shipped REMUS 100 with the advance speed through the water (as in
-/// `tests/diagnose_vehicle.rs`).
-fn remus_file() -> VehicleParams {
-    let mut f = vehicle_gen::remus_file();
-    f.thrusters[0].advance_speed = AdvanceSpeed::AxialRelative;
-    f
-}
-
-/// Rudder steps of +-12 deg held 15-30 s (the generator of `tests/diagnose_vehicle.rs`).
-fn rudder_program(t: &[f64], rng: &mut SplitMix64) -> Vec<f64> {
-    let amp = 12f64.to_radians();
-    let mut level = amp;
-    let mut next = rng.range(15.0, 30.0);
-    t.iter()
-        .map(|&tk| {
-            if tk >= next {
-                let sign = if level > 0.0 { -1.0 } else { 1.0 };
-                level = sign * amp * rng.range(0.5, 1.0);
-                next = tk + rng.range(15.0, 30.0);
-            }
-            level
-        })
-        .collect()
-}
-
 /// The training record of `tests/diagnose_vehicle.rs` (seed 31, 240 s).
 fn data() -> Experiment {
-    let truth = Vehicle::new(&remus_file())
+    let truth = Vehicle::new(&vehicle_gen::remus_file_axial())
         .unwrap()
         .with_current(Current::horizontal(0.25, 60f64.to_radians()));
     let mut rng = SplitMix64::new(31);
     let t = jittered_times(480, 0.5, 0.3, &mut rng);
-    let rudder = rudder_program(&t, &mut rng);
+    let rudder = vehicle_gen::rudder_program(&t, &mut rng);
     let mut x0 = Vehicle::state_euler(
         [0.0, 0.0, 10.0, 0.0, 0.0, 0.35],
         [1.5, 0.0, 0.0, 0.0, 0.0, 0.0],
@@ -86,7 +60,11 @@ fn data() -> Experiment {
 /// The current-free vehicle with `N_r` and the current free; the current starts at
 /// 0.1 m/s towards 20 deg (a start a heading regression gives roughly).
 fn model() -> (VehicleModel, Vec<f64>) {
-    let mut m = VehicleModel::new(Vehicle::new(&remus_file()).unwrap(), &PATHS).unwrap();
+    let mut m = VehicleModel::new(
+        Vehicle::new(&vehicle_gen::remus_file_axial()).unwrap(),
+        &PATHS,
+    )
+    .unwrap();
     let mut start = oe::default_start(&m);
     start[1] = 0.1;
     start[2] = 20f64.to_radians();

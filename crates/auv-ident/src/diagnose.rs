@@ -268,16 +268,12 @@ enum TimingFit {
     /// Placed: the stage with the phase, the phase `(name, value, standard error)`, its 95%
     /// interval and the profile's grid.
     Placed(Box<Stage>, (String, f64, f64), (f64, f64), Option<Vec<f64>>),
-    /// The data says so, but the fit is implausible (the phase took up a model error).
-    Implausible,
     /// The data does not say so.
     NotPlaced,
 }
 
 /// Fits the command timing (`effect`) on `stage`: placed when the data says so (strong
-/// evidence, the BIC threshold, and an interval that excludes the rows themselves), unless
-/// the fit is implausible: then the phase took up an error of the model (a current, a
-/// dead time), and is fitted again once an effect is accepted.
+/// evidence, the BIC threshold, and an interval that excludes the rows themselves).
 fn place_timing(
     effect: &Arc<dyn Effect>,
     stage: &Stage,
@@ -311,9 +307,6 @@ fn place_timing(
         Some(Outcome::Fitted(f))
             if f.delta_bic <= thresholds.max_delta_bic && f.intervals[0].0 > 0.0 =>
         {
-            if !f.plausibility.passed {
-                return TimingFit::Implausible;
-            }
             let mut st = f.stage;
             st.restart = stage.restart.clone();
             TimingFit::Placed(Box::new(st), f.own[0].clone(), f.intervals[0], grid)
@@ -361,7 +354,7 @@ pub fn diagnose(
     let mut named = NamedModel::resolve(&opts.model, opts.vehicle.as_ref(), &train, opts.u0)?;
     named.check_columns(&train)?;
     named.check_columns(&valid)?;
-    let (start, method) = nominal::start(&named, &train, &opts.start);
+    let (start, _method) = nominal::start(&named, &train, &opts.start);
     named.set_start(&start)?;
     let vehicle = match &named {
         NamedModel::Vehicle(v) => Some((**v).clone()),
@@ -414,14 +407,7 @@ pub fn diagnose(
         &sigma,
         &opts.oe.step_control,
     )?;
-    let mut prior = plausibility::reference(&nominal_model, &start, &train);
-    // A start estimated from the same data (HUGIN, equation error) carries the data's
-    // flaws: it is a reference for stability, not for the controls' signs (a current or a
-    // dead time can turn the sign of its weaker steady gains). A vehicle file, a given
-    // start and the model's defaults are references for both.
-    if matches!(method.as_str(), "hugin" | "equation_error") {
-        prior.control.clear();
-    }
+    let prior = plausibility::reference(&nominal_model, &start, &train);
     // The start values serve only where they are themselves plausible (a vehicle file, the
     // model's defaults; not an equation-error start with a negative damping).
     let start_plausible = plausibility::check(
@@ -463,7 +449,6 @@ pub fn diagnose(
     let commands = excited_actuators(&**nominal.chain.model(), &train);
     let mut timing_grid: Option<Vec<f64>> = None;
     let mut timing_placed = false;
-    let mut timing_deferred: Option<Arc<dyn Effect>> = None;
     let switches = timing::switches(&train, &commands, &outputs);
     let nominal = if switches.uncertain() && !opts.command_timing {
         symptoms_text.push(format!(
@@ -486,14 +471,6 @@ pub fn diagnose(
                 timing_placed = true;
                 timing_grid = grid;
                 *st
-            }
-            TimingFit::Implausible => {
-                // The phase took up a model error: tried again once an effect is accepted.
-                sentence.push_str(
-                    "; the switch phase is not fitted yet: its fit on the nominal model is implausible",
-                );
-                timing_deferred = Some(effect);
-                nominal
             }
             TimingFit::NotPlaced => nominal,
         };
@@ -628,25 +605,8 @@ pub fn diagnose(
             seconds: t_round.elapsed().as_secs_f64(),
         });
         match accepted {
-            Some((label, mut next)) => {
-                // The command timing deferred from the nominal fit, with the accepted effect.
-                if let Some(effect) = timing_deferred.take() {
-                    match place_timing(&effect, &next, base, &valid, &settings, &opts.thresholds) {
-                        TimingFit::Placed(st, own, iv, grid) => {
-                            symptoms_text.push(format!(
-                                "with {label}: the command timing is fitted{}",
-                                timing_sentence(own.1, iv)
-                            ));
-                            profiled.push((own.0, own.2, iv));
-                            timing_placed = true;
-                            timing_grid = grid;
-                            let restart = next.restart.clone();
-                            next = *st;
-                            next.restart = restart;
-                        }
-                        TimingFit::Implausible | TimingFit::NotPlaced => {}
-                    }
-                } else if let Some(grid) = timing_grid
+            Some((_, mut next)) => {
+                if let Some(grid) = timing_grid
                     .as_ref()
                     .filter(|_| timing_placed)
                     .map(|g| std::iter::once(0.0).chain(g.iter().copied()).collect())

@@ -220,9 +220,17 @@ impl FitSettings<'_> {
         );
         p.reweight = false;
         p.fixed = fixed;
+        if self.screen {
+            p.max_iterations = p.max_iterations.min(SCREENED_MAX_ITERATIONS);
+        }
         p
     }
 }
+
+/// Most Gauss-Newton iterations of a fit of a model that is costly to integrate (the
+/// screened ones): a candidate that has not converged by then is ill-conditioned on the
+/// data, and its iterations were most of a 6-DOF diagnosis's time.
+pub const SCREENED_MAX_ITERATIONS: usize = 20;
 
 /// Residuals of one experiment: `(channel, measured - simulated)` per output channel.
 pub type ChannelResiduals = Vec<(String, Vec<f64>)>;
@@ -793,11 +801,14 @@ fn fit_candidate(
             tries.extend(starts.iter().map(|s| (with_own(&r, s), &short)));
         }
         // The prior start: the model's own coefficients at their start values, the accepted
-        // effects and the command timing at the current fit's (a full fit: it starts far).
+        // effects and the command timing at the current fit's.
+        // (Not for a model that is costly to integrate whose stage is plausible: there the
+        // prior start is the vehicle file the nominal fit started from.)
         if stage.plausibility.passed
+            && !settings.screen
             && let Some(p) = prior_start(settings, stage, &specs)
         {
-            tries.extend(starts.iter().map(|s| (with_own(&p, s), &oe_params)));
+            tries.extend(starts.iter().map(|s| (with_own(&p, s), &short)));
         }
         for (start, o) in tries {
             let Ok(f) = oe::fit(&*model, &train, &start, o.clone()) else {
