@@ -7,8 +7,13 @@
 //!    the effect's, thinned for models without an exact (affine) simulator so that at most
 //!    [`MAX_SCAN_FITS`] fits are made.
 //! 2. **Refine**: full fits at the best grid value and its neighbours, then at the vertex of
-//!    the parabola through them.
-//! 3. **Interval**: the profile likelihood interval, the values where the cost is within
+//!    the parabola through the three that bracket the least cost, repeated; a best fit
+//!    without a neighbour on one side gets one a grid step beyond (the short scan fits can
+//!    put the best grid value a step off).
+//! 3. **Polish**: a bisection around the best fit down to a sixteenth of the grid step (for a
+//!    kink of the profile, where a shifted switch crosses a sample), then the refinement
+//!    again.
+//! 4. **Interval**: the profile likelihood interval, the values where the cost is within
 //!    `chi2_1(0.95) s^2` of the minimum (`s^2` the fit's noise scale, times the inflation of
 //!    the residual's autocorrelation), by linear interpolation of the profile. It ends at the
 //!    grid's end when the profile does not rise that far.
