@@ -282,18 +282,8 @@ fn place_timing(
     settings: &FitSettings,
     thresholds: &Thresholds,
 ) -> TimingFit {
-    let no_residuals: Vec<search::ChannelResiduals> = Vec::new();
     let accepted = stage.chain.labels();
-    let ctx = Context {
-        base_model: base,
-        model: stage.chain.model(),
-        params: &stage.fit.params,
-        train: &stage.train,
-        residuals: &no_residuals,
-        accepted: &accepted,
-        actuator: None,
-        vehicle: stage.chain.vehicle(),
-    };
+    let ctx = stage.context(base, &[], &accepted);
     let grid = effect.profile(&ctx);
     let mut c = round(
         &[(effect.clone(), None)],
@@ -494,9 +484,8 @@ pub fn diagnose(
     let nominal_params = nominal.fit.params.clone();
     settings.reference = Some(&reference);
     settings.nominal = (&nominal_names, &nominal_params);
-    let prior_names: Vec<String> = nominal_model_names;
     if start_plausible {
-        settings.prior = Some((&prior_names, &start));
+        settings.prior = Some((&nominal_model_names, &start));
     }
     // 2-5. The loop.
     let mut stage = nominal.clone();
@@ -534,16 +523,7 @@ pub fn diagnose(
             break;
         }
         let residuals = train_residuals(&stage, &opts.oe.step_control)?;
-        let ctx = Context {
-            base_model: base,
-            model: stage.chain.model(),
-            params: &stage.fit.params,
-            train: &stage.train,
-            residuals: &residuals,
-            accepted: &accepted_before,
-            actuator: None,
-            vehicle: stage.chain.vehicle(),
-        };
+        let ctx = stage.context(base, &residuals, &accepted_before);
         let excited = excited_actuators(&**stage.chain.model(), &stage.train);
         let tries: Vec<search::Try> = opts
             .effects
@@ -651,16 +631,7 @@ pub fn diagnose(
     if !findings.is_empty() {
         let residuals = train_residuals(&stage, &opts.oe.step_control)?;
         let accepted = stage.chain.labels();
-        let ctx = Context {
-            base_model: base,
-            model: stage.chain.model(),
-            params: &stage.fit.params,
-            train: &stage.train,
-            residuals: &residuals,
-            accepted: &accepted,
-            actuator: None,
-            vehicle: stage.chain.vehicle(),
-        };
+        let ctx = stage.context(base, &residuals, &accepted);
         for f in &mut findings {
             final_values(f, &extended, &opts.effects, &ctx);
         }
@@ -783,13 +754,8 @@ fn confounded_with(
         let residuals = train_residuals(&f.stage, &settings.oe.step_control).ok()?;
         let accepted = f.stage.chain.labels();
         let c2 = Context {
-            model: f.stage.chain.model(),
-            params: &f.stage.fit.params,
-            train: &f.stage.train,
-            residuals: &residuals,
-            accepted: &accepted,
-            vehicle: f.stage.chain.vehicle(),
-            ..*ctx
+            actuator: ctx.actuator,
+            ..f.stage.context(ctx.base_model, &residuals, &accepted)
         };
         let Ok(joint) = search::fit_one(
             effect,

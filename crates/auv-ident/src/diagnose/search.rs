@@ -105,6 +105,26 @@ impl Stage {
     pub fn bic(&self) -> f64 {
         bic(&self.fit, self.chain.fixed().len())
     }
+
+    /// The effects' context of this stage (no actuator chosen): its model, fit, training
+    /// data and vehicle, with the given residuals and accepted effects.
+    pub fn context<'a>(
+        &'a self,
+        base_model: &'a str,
+        residuals: &'a [ChannelResiduals],
+        accepted: &'a [Label],
+    ) -> Context<'a> {
+        Context {
+            base_model,
+            model: self.chain.model(),
+            params: &self.fit.params,
+            train: &self.train,
+            residuals,
+            accepted,
+            actuator: None,
+            vehicle: self.chain.vehicle(),
+        }
+    }
 }
 
 fn bic(fit: &OeReport, profiled: usize) -> f64 {
@@ -792,13 +812,10 @@ fn fit_candidate(
         // Other starts: the nominal fit's parameters (before any accepted effect) and the
         // restart, with each of the effect's starts; the plausible fit of least cost wins.
         let nominal = by_name(&specs, settings.nominal.0, settings.nominal.1);
-        let mut tries: Vec<(Vec<f64>, &OeParams)> = starts
-            .iter()
-            .map(|s| (with_own(&nominal, s), &short))
-            .collect();
+        let mut tries: Vec<Vec<f64>> = starts.iter().map(|s| with_own(&nominal, s)).collect();
         if let Some((names, values)) = &stage.restart {
             let r = by_name(&specs, names, values);
-            tries.extend(starts.iter().map(|s| (with_own(&r, s), &short)));
+            tries.extend(starts.iter().map(|s| with_own(&r, s)));
         }
         // The prior start: the model's own coefficients at their start values, the accepted
         // effects and the command timing at the current fit's.
@@ -808,10 +825,10 @@ fn fit_candidate(
             && !settings.screen
             && let Some(p) = prior_start(settings, stage, &specs)
         {
-            tries.extend(starts.iter().map(|s| (with_own(&p, s), &short)));
+            tries.extend(starts.iter().map(|s| with_own(&p, s)));
         }
-        for (start, o) in tries {
-            let Ok(f) = oe::fit(&*model, &train, &start, o.clone()) else {
+        for start in tries {
+            let Ok(f) = oe::fit(&*model, &train, &start, short.clone()) else {
                 continue;
             };
             let p = plausibility::check(
