@@ -132,12 +132,13 @@ fn a_long_dead_time_is_found_by_the_global_search() {
     coefficients_right(&d, &truth, 0.15);
 }
 
-/// Measured: the dead time 1.29 s (14 % short), `d_vv -2.25`, `d_rr -4.61`, `a22 -1.73`,
-/// `b2 -1.27`, and a false `actuator_lag` of 0.29 s named after them (the dead time's
-/// shortfall). Issue 13 asks for the dead time within 5 % and the coefficients within 15 %:
-/// not met, so the test is ignored until it is (docs/diagnosis.md, known limits).
+/// In this record quadratic damping is accepted first (held-out cost -51 % against the
+/// dead time's -32 %), and took up part of the delay. The dead time fitted after it from the
+/// quadratic fit's coefficients stopped in another valley (1.27 s, then a false 0.30 s
+/// `actuator_lag` made up the rest); the delay's own fit of round 1 as a second start
+/// (`Stage::earlier`) finds 1.498 s. Seeds 62-69 measured: tau_d 1.495-1.512 s, every
+/// coefficient within 11 % but one (seed 66, `a21` +18 %).
 #[test]
-#[ignore = "issue 13 open: dead time with quadratic damping comes back 14 % short"]
 fn dead_time_and_quadratic_damping_are_found_in_turn() {
     let truth = Truth::issue13(Hidden {
         delay: Some(1.5),
@@ -458,3 +459,4 @@ fn intervals_cover_the_truth() {
     }
     assert!(failures.is_empty(), "coverage below 36 of 40: {failures:?}");
 }
+

@@ -431,6 +431,7 @@ pub fn diagnose(
         valid: valid.clone(),
         held,
         restart,
+        earlier: Vec::new(),
         plausibility: nominal_plausibility,
     };
     // Command timing: switches logged only in the state rows are placed inside their
@@ -584,6 +585,7 @@ pub fn diagnose(
             accepted: accepted.as_ref().map(|a| a.0.clone()),
             seconds: t_round.elapsed().as_secs_f64(),
         });
+        let accepted_label = accepted.as_ref().map(|a| a.0.clone());
         match accepted {
             Some((_, mut next)) => {
                 if let Some(grid) = timing_grid
@@ -614,6 +616,18 @@ pub fn diagnose(
                     }
                     next.restart = Some((next.fit.param_names.clone(), values));
                 }
+                next.earlier = candidates
+                    .iter()
+                    .filter(|c| Some(c.label()) != accepted_label)
+                    .filter_map(|c| match &c.outcome {
+                        Outcome::Fitted(f) if f.significant => Some((
+                            c.label(),
+                            f.stage.fit.param_names.clone(),
+                            f.stage.fit.params.clone(),
+                        )),
+                        _ => None,
+                    })
+                    .collect();
                 stage = next;
             }
             None => break,

@@ -79,6 +79,9 @@ pub struct ProfileProblem<'a> {
     /// A profile already scanned `(value, cost)` (the screening's one-step prediction over
     /// the thinned grid): the scan is not repeated, the refinement starts at its minimum.
     pub scan: Option<Vec<(f64, f64)>>,
+    /// Another start `(value, parameters)`: the candidate's fit of the previous round (see
+    /// [`crate::diagnose::search::Stage::earlier`]), fitted in full beside the scan's best.
+    pub earlier: Option<(f64, Vec<f64>)>,
 }
 
 impl ProfileProblem<'_> {
@@ -158,6 +161,11 @@ pub fn search(
         {
             fits.push(f);
         }
+    }
+    if let Some((g, from)) = &prob.earlier
+        && let Some(f) = prob.fit_at(*g, from, &prob.oe, data_at)
+    {
+        fits.push(f);
     }
     let h = if grid.len() > 1 {
         (grid[1] - grid[0]).abs()

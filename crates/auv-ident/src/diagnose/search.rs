@@ -95,6 +95,12 @@ pub struct Stage {
     /// A second start for the candidate fits `(names, values)`, when the fit did not
     /// converge.
     pub restart: Option<(Vec<String>, Vec<f64>)>,
+    /// The significant candidates' fits `(label, names, values)` of the round that led to
+    /// this stage, not accepted there: another start for the same candidate in the next
+    /// round. The accepted effect's fit took up part of that candidate's error and moved the
+    /// coefficients; the candidate's own earlier fit can lie in the valley that the
+    /// extended model's minimum is in (a dead time fitted after quadratic damping).
+    pub earlier: Vec<(Label, Vec<String>, Vec<f64>)>,
     /// The physical checks of the fit.
     pub plausibility: Plausibility,
 }
@@ -727,6 +733,13 @@ fn fit_candidate(
     };
     let with_own = |base: &[f64], own: &[f64]| with_own(base, &own_idx, own);
     let starts = effect.starts(ctx);
+    // This candidate's fit of the previous round, the accepted effect at the stage's fit.
+    let label = Label::new(effect.name(), ctx.actuator);
+    let earlier: Option<Vec<f64>> = stage.earlier.iter().find(|e| e.0 == label).map(|e| {
+        let names: Vec<String> = e.1.iter().chain(&stage.fit.param_names).cloned().collect();
+        let values: Vec<f64> = e.2.iter().chain(&stage.fit.params).copied().collect();
+        by_name(&specs, &names, &values)
+    });
     let (fit, train, profiled) = match effect.profile(ctx) {
         None => {
             // Every start: the effect's own values on the current fit's parameters, then on
@@ -744,6 +757,9 @@ fn fit_candidate(
                 && full.iter().all(|v| v.is_finite())
             {
                 tries.push((full, &oe_params));
+            }
+            if let Some(e) = &earlier {
+                tries.push((e.clone(), &oe_params));
             }
             // A stage that is itself implausible is a poor start: the prior start too.
             if !stage.plausibility.passed
@@ -777,6 +793,7 @@ fn fit_candidate(
                 inflation: 1.0,
                 at_zero: Some(stage.fit.cost),
                 scan: screening.map(|s| s.scan.clone()).filter(|s| !s.is_empty()),
+                earlier: earlier.map(|e| (e[own_idx[0]], e)),
             };
             let mut prof = profile::search(&prob, &data_at)?;
             let inflation = residual_inflation(&*model, &prof.fit, &prof.data, control);
@@ -940,6 +957,7 @@ fn fit_candidate(
             valid,
             held,
             restart: None,
+            earlier: Vec::new(),
             plausibility: plaus,
         },
     })
@@ -976,6 +994,7 @@ pub fn reprofile(
         inflation: 1.0,
         at_zero: None,
         scan: None,
+        earlier: None,
     };
     let mut prof = profile::search(&prob, &data_at).ok()?;
     if !(prof.fit.cost < stage.fit.cost) {
@@ -994,6 +1013,7 @@ pub fn reprofile(
         valid,
         held,
         restart: stage.restart.clone(),
+        earlier: stage.earlier.clone(),
         plausibility: stage.plausibility.clone(),
     };
     Some((stage, prof.std_error, prof.interval))
