@@ -500,6 +500,7 @@ fn screen(
     let (chain, own_idx, base) = prepare(effect, stage, ctx)?;
     let model = chain.model().clone();
     let oe_params = settings.oe_params(&*model, chain.fixed());
+    let control = &settings.oe.step_control;
     let predicted = |data: &[Experiment], start: &[f64]| -> Option<f64> {
         let s = oe::OeSolver::new(&*model, data, start, oe_params.clone()).ok()?;
         let c = s.cost() - s.predicted_decrease().ok()?;
@@ -525,16 +526,39 @@ fn screen(
         }
         Some(grid) => {
             let rest: Vec<f64> = starts.first().map(|s| s[1..].to_vec()).unwrap_or_default();
-            let mut scan = Vec::new();
-            for g in profile::thin(&grid, false) {
+            let own_at = |g: f64| {
                 let mut own = vec![g];
                 own.extend_from_slice(&rest);
-                let data: Vec<Experiment> = stage
+                own
+            };
+            let data_at = |g: f64| -> Result<Vec<Experiment>> {
+                stage
                     .train
                     .iter()
-                    .map(|e| effect.transform(&*model, e, &own, ctx.actuator))
-                    .collect::<Result<_>>()?;
-                if let Some(c) = predicted(&data, &with_own(&base, &own_idx, &own)) {
+                    .map(|e| effect.transform(&*model, e, &own_at(g), ctx.actuator))
+                    .collect()
+            };
+            // The free-run cost over the thinned grid (plain simulations, a tenth of the
+            // cost of one with sensitivities), then the one-step prediction at the least
+            // and at its two neighbours, which bracket the refinement's start.
+            let thinned = profile::thin(&grid, false);
+            let raw: Vec<f64> = thinned
+                .iter()
+                .map(|&g| {
+                    let p = with_own(&base, &own_idx, &own_at(g));
+                    data_at(g)
+                        .and_then(|d| held_out(&*model, &p, &d, settings.sigma, control))
+                        .map_or(f64::INFINITY, |h| h.cost)
+                })
+                .collect();
+            let k = (0..raw.len())
+                .filter(|&j| raw[j].is_finite())
+                .min_by(|&a, &b| raw[a].total_cmp(&raw[b]));
+            let mut scan = Vec::new();
+            for j in k.map_or(Vec::new(), |k| vec![k.wrapping_sub(1), k, k + 1]) {
+                let Some(&g) = thinned.get(j) else { continue };
+                let data = data_at(g)?;
+                if let Some(c) = predicted(&data, &with_own(&base, &own_idx, &own_at(g))) {
                     scan.push((g, c));
                 }
             }
