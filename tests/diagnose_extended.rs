@@ -459,4 +459,3 @@ fn intervals_cover_the_truth() {
     }
     assert!(failures.is_empty(), "coverage below 36 of 40: {failures:?}");
 }
-
