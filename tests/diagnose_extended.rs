@@ -293,10 +293,13 @@ fn current_and_rudder_offset_on_jittered_data() {
     some_right(&d, &truth, &["a21", "b1"], 0.25);
 }
 
-/// Measured: a constant sway force (`buoyancy_offset`) is named in place of the rudder offset
-/// (the two differ only in the ratio of their sway and yaw effects), and the dead time's fit
-/// that follows is refused as degenerate (a mode at -226 1/s). Issue 13's record is still
-/// not diagnosed right: ignored until it is.
+/// Measured: a constant sway force (`buoyancy_offset`, held-out cost -74.8 % against the
+/// offset's -73.9 %) is accepted first, then the dead time (0.854 s) and the offset (0.76
+/// deg, truth 1.15); the gyro bias is then rank-deficient beside `Y_0` and the offset: with
+/// `v` and `r` the fitted outputs, a rate bias is a constant sway force and yaw moment
+/// (`-a12 b_r`, `-a22 b_r`), which the two span. Its kinematic estimate (`psi` against the
+/// integral of `r`) is what tells it apart. Issue 13's record is still not diagnosed right:
+/// ignored until it is.
 #[test]
 #[ignore = "issue 13 open: offset + dead time + gyro bias in one record"]
 fn three_effects_in_one_record_are_found_in_turn() {

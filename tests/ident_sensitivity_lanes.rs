@@ -1,5 +1,6 @@
 //! The simulator's sensitivities carried on multi-direction dual numbers
-//! (`auv_ident::model::DualL`, one model evaluation per chunk of `LANES` directions) against
+//! (`auv_ident::model::DualL`, one model evaluation per chunk of `LANES` directions, or
+//! `DualNarrow` for at most `NARROW_LANES` directions) against
 //! the per-direction `Dual` evaluations it used before (`auv_ident::test_models::PerDirection`),
 //! and that reference against finite differences of the simulation.
 //!
@@ -13,7 +14,7 @@ use crate::vehicle_gen;
 
 use auv_core::vehicle::{Current, Vehicle};
 use auv_ident::data::Experiment;
-use auv_ident::model::{LANES, OeModel};
+use auv_ident::model::{LANES, NARROW_LANES, OeModel};
 use auv_ident::models::NamedModel;
 use auv_ident::sim::{self, Direction, Simulation};
 use auv_ident::test_models::{
@@ -107,6 +108,43 @@ fn remus_sensitivities_equal_the_per_direction_ones() {
     for d in 0..new.nd {
         let moved = (0..new.t.len()).any(|k| (0..new.ny).any(|c| new.sensitivity(k, c, d) != 0.0));
         assert!(moved, "direction {d} is zero");
+    }
+}
+
+/// A simulation with at most `NARROW_LANES` directions runs on the narrower dual numbers:
+/// the same steps, states, outputs and sensitivities, bit for bit, as the same directions
+/// among more (the lanes are independent). REMUS with `N_r` and the current free: 13
+/// directions on 16 lanes, and their first 11 on 12 lanes.
+#[test]
+fn narrow_lanes_give_the_bits_of_the_wide_ones() {
+    let exp = remus_record();
+    let paths = [
+        "damping.linear.N_r",
+        "current.speed_mps",
+        "current.direction_rad",
+    ];
+    let m = VehicleModel::new(Vehicle::new(&vehicle_gen::remus_file()).unwrap(), &paths).unwrap();
+    let mut p = oe_start(&m);
+    p[1] = 0.1;
+    p[2] = 0.4;
+    let wide_dirs = directions(p.len());
+    let narrow_dirs = &wide_dirs[..11];
+    assert!(wide_dirs.len() > NARROW_LANES && narrow_dirs.len() <= NARROW_LANES);
+    let wide = run(&m, &exp, &p, &wide_dirs);
+    let narrow = run(&m, &exp, &p, narrow_dirs);
+    assert_eq!(narrow.rhs_evals, wide.rhs_evals);
+    assert_eq!(narrow.x, wide.x);
+    assert_eq!(narrow.y, wide.y);
+    for k in 0..wide.t.len() {
+        for c in 0..wide.ny {
+            for d in 0..narrow.nd {
+                assert_eq!(
+                    narrow.sensitivity(k, c, d).to_bits(),
+                    wide.sensitivity(k, c, d).to_bits(),
+                    "sample {k} output {c} direction {d}"
+                );
+            }
+        }
     }
 }
 

@@ -55,6 +55,14 @@ use auv_core::{Dual, DualN, Real};
 /// the lanes of [`DualL`]. More directions are taken in chunks of this many.
 pub const LANES: usize = 16;
 
+/// The lanes of a simulation with at most this many directions ([`DualNarrow`]): a 6-DOF
+/// vehicle fit carries its free parameters and its eight measured initial states, 9-12
+/// directions, for which 16 lanes would be a quarter to nearly half idle.
+pub const NARROW_LANES: usize = 12;
+
+/// The dual number of simulations with at most [`NARROW_LANES`] directions.
+pub type DualNarrow = DualN<NARROW_LANES>;
+
 /// The multi-direction dual number of simulations: [`DualN`] with [`LANES`] lanes.
 pub type DualL = DualN<LANES>;
 
@@ -107,9 +115,11 @@ impl ParamSpec {
     }
 }
 
-/// A model output error can fit: [`Equations`] on `f64`, [`Dual`] and [`DualL`], with names.
-/// (A model written generically over [`Real`] has all three.)
-pub trait OeModel: Equations<f64> + Equations<Dual> + Equations<DualL> + Send + Sync {
+/// A model output error can fit: [`Equations`] on `f64`, [`Dual`], [`DualNarrow`] and
+/// [`DualL`], with names. (A model written generically over [`Real`] has all four.)
+pub trait OeModel:
+    Equations<f64> + Equations<Dual> + Equations<DualNarrow> + Equations<DualL> + Send + Sync
+{
     /// Model name for reports (`steering`, `dof:surge`, ...).
     fn name(&self) -> String;
     /// State names, in state order (SNAME names where they are measured channels).

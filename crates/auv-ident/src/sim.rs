@@ -13,12 +13,15 @@
 //! the directional derivative of `f` in the direction `(S_d, e_j)`, which one evaluation of
 //! the model on dual numbers gives exactly; one evaluation on [`crate::model::DualL`] carries
 //! [`crate::model::LANES`] directions at once (the value part and the transcendentals are
-//! then computed once for all of them). Output sensitivities are
+//! then computed once for all of them), one on [`crate::model::DualNarrow`] the
+//! [`crate::model::NARROW_LANES`] of a simulation with no more directions than that (the
+//! lanes are independent, so either width gives the same bits). Output sensitivities are
 //! `dy/dd = (dh/dx) S_d + dh/dp_j`, by the same device.
 
 use crate::data::Experiment;
 use crate::error::{Error, Result};
-use crate::model::{DualL, LANES, OeModel, dims};
+use crate::model::{Equations, LANES, NARROW_LANES, OeModel, dims};
+use auv_core::DualN;
 use auv_core::integrate::{self, Dopri5, InputSource, Integrator, StepControl};
 use auv_core::system::System;
 use nalgebra::DVector;
@@ -125,20 +128,20 @@ impl Simulation {
     }
 }
 
-struct Scratch {
-    xd: Vec<DualL>,
-    ud: Vec<DualL>,
-    pd: Vec<DualL>,
-    fd: Vec<DualL>,
+struct Scratch<const W: usize> {
+    xd: Vec<DualN<W>>,
+    ud: Vec<DualN<W>>,
+    pd: Vec<DualN<W>>,
+    fd: Vec<DualN<W>>,
 }
 
-impl Scratch {
+impl<const W: usize> Scratch<W> {
     fn new(d: &crate::model::Dims, p: &[f64], ny: usize) -> Self {
         Self {
-            xd: vec![DualL::default(); d.nx],
-            ud: vec![DualL::default(); d.nu],
-            pd: p.iter().map(|&v| DualL::cst(v)).collect(),
-            fd: vec![DualL::default(); d.nx.max(ny)],
+            xd: vec![DualN::default(); d.nx],
+            ud: vec![DualN::default(); d.nu],
+            pd: p.iter().map(|&v| DualN::cst(v)).collect(),
+            fd: vec![DualN::default(); d.nx.max(ny)],
         }
     }
 
@@ -152,12 +155,12 @@ impl Scratch {
         for (i, xd) in self.xd.iter_mut().enumerate() {
             // The directions of state `i` are contiguous in `z` (see `SensSystem`).
             let s = &z[nx + i * nd + first..nx + i * nd + first + n];
-            let mut eps = [0.0; LANES];
+            let mut eps = [0.0; W];
             eps[..n].copy_from_slice(s);
-            *xd = DualL::new(z[i], eps);
+            *xd = DualN::new(z[i], eps);
         }
         for (a, &b) in self.ud.iter_mut().zip(u) {
-            *a = DualL::cst(b);
+            *a = DualN::cst(b);
         }
         for (l, dir) in chunk.iter().enumerate() {
             if let Direction::Param(j) = *dir {
@@ -170,7 +173,7 @@ impl Scratch {
     fn unseed(&mut self, chunk: &[Direction]) {
         for dir in chunk {
             if let Direction::Param(j) = *dir {
-                self.pd[j].eps = [0.0; LANES];
+                self.pd[j].eps = [0.0; W];
             }
         }
     }
@@ -179,16 +182,16 @@ impl Scratch {
 /// The model augmented with its sensitivity equations, as an auv-core [`System`]. The
 /// augmented state is `[x, S]` with `S` row-major by state: `z[nx + i nd + d] = S_d[i]`, so
 /// the directions of one state, the lanes of its dual number, are contiguous.
-struct SensSystem<'a, M: ?Sized> {
+struct SensSystem<'a, M: ?Sized, const W: usize> {
     model: &'a M,
     p: &'a [f64],
     nx: usize,
     dirs: &'a [Direction],
     table: &'a InputTable,
-    scratch: RefCell<Scratch>,
+    scratch: RefCell<Scratch<W>>,
 }
 
-impl<M: OeModel + ?Sized> System for SensSystem<'_, M> {
+impl<M: OeModel + Equations<DualN<W>> + ?Sized, const W: usize> System for SensSystem<'_, M, W> {
     type State = DVector<f64>;
     type Input = usize;
 
@@ -202,13 +205,13 @@ impl<M: OeModel + ?Sized> System for SensSystem<'_, M> {
             return;
         }
         let mut sc = self.scratch.borrow_mut();
-        // One model evaluation per chunk of LANES directions.
+        // One model evaluation per chunk of W directions.
         let nd = self.dirs.len();
-        for (c, chunk) in self.dirs.chunks(LANES).enumerate() {
-            let first = c * LANES;
+        for (c, chunk) in self.dirs.chunks(W).enumerate() {
+            let first = c * W;
             sc.seed(z, nd, u, first, chunk);
             let Scratch { xd, ud, pd, fd } = &mut *sc;
-            <M as crate::model::Equations<DualL>>::rhs(self.model, t, xd, ud, pd, &mut fd[..nx]);
+            <M as Equations<DualN<W>>>::rhs(self.model, t, xd, ud, pd, &mut fd[..nx]);
             if c == 0 {
                 for i in 0..nx {
                     dz[i] = fd[i].re;
@@ -333,13 +336,35 @@ pub fn simulate_measured<M: OeModel + ?Sized>(
     {
         return Ok(sim);
     }
+    if nd <= NARROW_LANES {
+        integrate_lanes::<M, NARROW_LANES>(model, &d, t, table, p, x0, dirs, control, &mut sim)?;
+    } else {
+        integrate_lanes::<M, LANES>(model, &d, t, table, p, x0, dirs, control, &mut sim)?;
+    }
+    Ok(sim)
+}
+
+/// The integration of [`simulate_measured`] with `W` directions per model evaluation.
+#[allow(clippy::too_many_arguments)]
+fn integrate_lanes<M: OeModel + Equations<DualN<W>> + ?Sized, const W: usize>(
+    model: &M,
+    d: &crate::model::Dims,
+    t: &[f64],
+    table: &InputTable,
+    p: &[f64],
+    x0: &[f64],
+    dirs: &[Direction],
+    control: &StepControl,
+    sim: &mut Simulation,
+) -> Result<()> {
+    let nd = dirs.len();
     let sys = SensSystem {
         model,
         p,
         nx: d.nx,
         dirs,
         table,
-        scratch: RefCell::new(Scratch::new(&d, p, 0)),
+        scratch: RefCell::new(Scratch::<W>::new(d, p, 0)),
     };
     let mut z = DVector::<f64>::zeros(d.nx * (1 + nd));
     z.as_mut_slice()[..d.nx].copy_from_slice(x0);
@@ -359,7 +384,7 @@ pub fn simulate_measured<M: OeModel + ?Sized>(
     let mut integ = Dopri5::<DVector<f64>>::dopri5(control, &z);
     let mut src = TableSource(table);
     // Output evaluation buffers.
-    let mut out = Scratch::new(&d, p, d.ny);
+    let mut out = Scratch::<W>::new(d, p, d.ny);
     let mut yf = vec![0.0; d.ny];
     let (nx, ny) = (d.nx, d.ny);
     integrate::simulate(
@@ -375,11 +400,11 @@ pub fn simulate_measured<M: OeModel + ?Sized>(
             sim.x[k * nx..(k + 1) * nx].copy_from_slice(&z[..nx]);
             <M as crate::model::Equations<f64>>::output(model, &z[..nx], u, p, &mut yf);
             sim.y[k * ny..(k + 1) * ny].copy_from_slice(&yf);
-            for (c, chunk) in dirs.chunks(LANES).enumerate() {
-                let first = c * LANES;
+            for (c, chunk) in dirs.chunks(W).enumerate() {
+                let first = c * W;
                 out.seed(z, nd, u, first, chunk);
                 let Scratch { xd, ud, pd, fd } = &mut out;
-                <M as crate::model::Equations<DualL>>::output(model, xd, ud, pd, &mut fd[..ny]);
+                <M as Equations<DualN<W>>>::output(model, xd, ud, pd, &mut fd[..ny]);
                 for (ch, yd) in fd[..ny].iter().enumerate() {
                     let row = &mut sim.dy[(k * ny + ch) * nd..(k * ny + ch + 1) * nd];
                     row[first..first + chunk.len()].copy_from_slice(&yd.eps[..chunk.len()]);
@@ -389,7 +414,7 @@ pub fn simulate_measured<M: OeModel + ?Sized>(
         },
     )?;
     sim.rhs_evals = integ.stats().rhs_evals;
-    Ok(sim)
+    Ok(())
 }
 
 fn check_len(what: &'static str, expected: usize, got: usize) -> Result<()> {
