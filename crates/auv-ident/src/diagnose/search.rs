@@ -289,6 +289,15 @@ pub type Try = (Arc<dyn Effect>, Option<String>);
 /// Most candidates fitted in full after screening.
 pub const MAX_FULL_FITS: usize = 4;
 
+/// Least share of the strongest candidate's predicted BIC decrease that a screened candidate
+/// needs to be fitted in full. For the strongest candidate the one-step prediction is near
+/// the fitted BIC change (REMUS records: 1-6 % in round 1, 26 % short for a rudder offset
+/// after a current), and a candidate with a fifth of the strongest one's decrease is hardly
+/// the round's best; if it is real it is screened again in the next round, against the model
+/// with the strongest effect. (The fits skipped were the rounds' longest: a vehicle's
+/// `quadratic_damping`, 3-4 s, that ended implausible.)
+pub const MIN_SHARE_OF_STRONGEST: f64 = 0.2;
+
 /// `f` of each item on `threads` workers, started in decreasing order of `cost`; results in
 /// item order (`None` where `f` panicked).
 fn parallel_map<T: Sync, R: Send>(
@@ -347,7 +356,8 @@ pub struct Screening {
 ///
 /// With `settings.screen` (models that are costly to integrate), every candidate is first
 /// screened ([`Screening`]) and only those whose predicted BIC change reaches half the
-/// threshold are fitted, at most [`MAX_FULL_FITS`], best first; the others are reported as
+/// threshold and a fifth of the strongest one's ([`MIN_SHARE_OF_STRONGEST`]) are fitted, at
+/// most [`MAX_FULL_FITS`], best first; the others are reported as
 /// screened out with their prediction.
 pub fn round(
     candidates: &[Try],
@@ -396,9 +406,11 @@ pub fn round(
         })
         .collect();
     ranked.sort_by(|a, b| a.1.total_cmp(&b.1));
+    let strongest = ranked.first().map_or(0.0, |r| r.1.min(0.0));
     let selected: Vec<usize> = ranked
         .iter()
         .filter(|(_, b)| *b <= 0.5 * settings.thresholds.max_delta_bic)
+        .filter(|(_, b)| *b <= MIN_SHARE_OF_STRONGEST * strongest)
         .take(MAX_FULL_FITS)
         .map(|(i, _)| *i)
         .collect();
@@ -431,8 +443,18 @@ pub fn round(
             Some(Err(o)) => o.clone(),
             Some(Ok(s)) => {
                 let b = ranked.iter().find(|r| r.0 == i).map_or(f64::NAN, |r| r.1);
+                let weak = if b <= 0.5 * settings.thresholds.max_delta_bic
+                    && b > MIN_SHARE_OF_STRONGEST * strongest
+                {
+                    format!(
+                        ", under {:.0}% of the strongest candidate's {strongest:+.1}",
+                        100.0 * MIN_SHARE_OF_STRONGEST
+                    )
+                } else {
+                    String::new()
+                };
                 Outcome::Screened(format!(
-                    "one Gauss-Newton step predicts the training cost {:+.1}% (BIC {b:+.1}); not fitted",
+                    "one Gauss-Newton step predicts the training cost {:+.1}% (BIC {b:+.1}{weak}); not fitted",
                     100.0 * (s.predicted_cost / stage.fit.cost - 1.0)
                 ))
             }
