@@ -256,9 +256,15 @@ fn rudder_offset_on_jittered_data() {
     let (d, bias) = timing_bias(hidden.clone(), 65);
     assert_eq!(d.report.effects(), vec!["control_offset"], "{}", d.text());
     close(&d, "control_offset", "delta_r_0", 0.02, 0.05);
-    // Measured: a22 32 % and b2 18 % off with the timing fit, 74 % and 42 % without (issue
-    // 13's record: a22 -2.91, b2 -1.78). The switch phase is poorly determined here (95 %:
-    // 0.17-0.75): issue 13's 15 % is not met on this record (docs/diagnosis.md).
+    // Measured: a22 0.3 %, b2 1 %, a21 2 % off with the timing fit (a22 74 % and b2 42 %
+    // without it; issue 13's record: a22 -2.91, b2 -1.78). The sway equation's a12 (19 %)
+    // and b1 (39 %) are not within issue 13's 15 % on this record (docs/diagnosis.md).
+    some_right(
+        &d,
+        &Truth::issue13(hidden.clone()),
+        &["a21", "a22", "b2"],
+        0.10,
+    );
     for (with, without) in bias {
         assert!(
             with.abs() < 0.5 * without.abs(),
