@@ -86,10 +86,9 @@ fn run<M: OeModel>(m: &M, exp: &Experiment, p: &[f64], dirs: &[Direction]) -> Si
     sim::simulate(m, exp, p, &x0, dirs, &sim::default_step_control()).unwrap()
 }
 
-/// The REMUS 100 with `N_r` and the current free: 13 directions, one chunk.
-#[test]
-fn remus_sensitivities_equal_the_per_direction_ones() {
-    let exp = remus_record();
+/// The REMUS 100 with `N_r` and the current free (a 0.1 m/s current towards 0.4 rad), at
+/// its start values.
+fn remus_with_current() -> (VehicleModel, Vec<f64>) {
     let paths = [
         "damping.linear.N_r",
         "current.speed_mps",
@@ -99,6 +98,14 @@ fn remus_sensitivities_equal_the_per_direction_ones() {
     let mut p = oe_start(&m);
     p[1] = 0.1;
     p[2] = 0.4;
+    (m, p)
+}
+
+/// The REMUS 100 with `N_r` and the current free: 13 directions, one chunk.
+#[test]
+fn remus_sensitivities_equal_the_per_direction_ones() {
+    let exp = remus_record();
+    let (m, p) = remus_with_current();
     let dirs = directions(p.len());
     assert!(dirs.len() <= LANES);
     let new = run(&m, &exp, &p, &dirs);
@@ -118,15 +125,7 @@ fn remus_sensitivities_equal_the_per_direction_ones() {
 #[test]
 fn narrow_lanes_give_the_bits_of_the_wide_ones() {
     let exp = remus_record();
-    let paths = [
-        "damping.linear.N_r",
-        "current.speed_mps",
-        "current.direction_rad",
-    ];
-    let m = VehicleModel::new(Vehicle::new(&vehicle_gen::remus_file()).unwrap(), &paths).unwrap();
-    let mut p = oe_start(&m);
-    p[1] = 0.1;
-    p[2] = 0.4;
+    let (m, p) = remus_with_current();
     let wide_dirs = directions(p.len());
     let narrow_dirs = &wide_dirs[..11];
     assert!(wide_dirs.len() > NARROW_LANES && narrow_dirs.len() <= NARROW_LANES);

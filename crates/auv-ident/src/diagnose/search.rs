@@ -512,6 +512,32 @@ fn with_own(base: &[f64], own_idx: &[usize], own: &[f64]) -> Vec<f64> {
     p
 }
 
+/// A profiled effect's own parameters at the profiled value `g`: `g`, then the rest of its
+/// first start.
+fn profiled_own(starts: &[Vec<f64>], g: f64) -> Vec<f64> {
+    let mut own = vec![g];
+    if let Some(s) = starts.first() {
+        own.extend_from_slice(&s[1..]);
+    }
+    own
+}
+
+/// The stage's training data as the extended model sees it with the effect's own
+/// parameters `own` (a dead time shifts its input).
+fn profiled_data(
+    effect: &Arc<dyn Effect>,
+    model: &dyn OeModel,
+    stage: &Stage,
+    ctx: &Context,
+    own: &[f64],
+) -> Result<Vec<Experiment>> {
+    stage
+        .train
+        .iter()
+        .map(|e| effect.transform(model, e, own, ctx.actuator))
+        .collect()
+}
+
 /// The screening of one candidate (see [`Screening`]).
 fn screen(
     effect: &Arc<dyn Effect>,
@@ -547,19 +573,8 @@ fn screen(
             })
         }
         Some(grid) => {
-            let rest: Vec<f64> = starts.first().map(|s| s[1..].to_vec()).unwrap_or_default();
-            let own_at = |g: f64| {
-                let mut own = vec![g];
-                own.extend_from_slice(&rest);
-                own
-            };
-            let data_at = |g: f64| -> Result<Vec<Experiment>> {
-                stage
-                    .train
-                    .iter()
-                    .map(|e| effect.transform(&*model, e, &own_at(g), ctx.actuator))
-                    .collect()
-            };
+            let own_at = |g: f64| profiled_own(&starts, g);
+            let data_at = |g: f64| profiled_data(effect, &*model, stage, ctx, &own_at(g));
             // The free-run cost over the thinned grid (plain simulations, a tenth of the
             // cost of one with sensitivities), then the one-step prediction at the least
             // and at its two neighbours, which bracket the refinement's start.
@@ -817,19 +832,8 @@ fn fit_candidate(
             (fit, stage.train.clone(), None)
         }
         Some(grid) => {
-            let rest: Vec<f64> = starts.first().map(|s| s[1..].to_vec()).unwrap_or_default();
-            let own_at = |g: f64| {
-                let mut o = vec![g];
-                o.extend_from_slice(&rest);
-                o
-            };
-            let data_at = |g: f64| -> Result<Vec<Experiment>> {
-                stage
-                    .train
-                    .iter()
-                    .map(|e| effect.transform(&*model, e, &own_at(g), ctx.actuator))
-                    .collect()
-            };
+            let own_at = |g: f64| profiled_own(&starts, g);
+            let data_at = |g: f64| profiled_data(effect, &*model, stage, ctx, &own_at(g));
             let prob = ProfileProblem {
                 model: &*model,
                 index: own_idx[0],
