@@ -299,15 +299,14 @@ fn current_and_rudder_offset_on_jittered_data() {
     some_right(&d, &truth, &["a21", "b1"], 0.25);
 }
 
-/// Measured: a constant sway force (`buoyancy_offset`, held-out cost -74.8 % against the
-/// offset's -73.9 %) is accepted first, then the dead time (0.854 s) and the offset (0.76
-/// deg, truth 1.15); the gyro bias is then rank-deficient beside `Y_0` and the offset: with
-/// `v` and `r` the fitted outputs, a rate bias is a constant sway force and yaw moment
-/// (`-a12 b_r`, `-a22 b_r`), which the two span. Its kinematic estimate (`psi` against the
-/// integral of `r`) is what tells it apart. Issue 13's record is still not diagnosed right:
-/// ignored until it is.
+/// Issue 13's record: rudder offset 0.02 rad, dead time 0.8 s, yaw-rate gyro bias 0.005
+/// rad/s. A constant sway force (`buoyancy_offset`, held-out cost -74.8 % against the
+/// offset's -73.9 %) is accepted first: to `v` and `r` the bias is a constant sway force and
+/// yaw moment (`-a12 b_r`, `-a22 b_r`), which `Y_0` and the offset span. The bias, measured
+/// from `psi` against the integral of `r` and held there, is accepted next (the fit does not
+/// contradict it), then the dead time and the offset; the backward step then drops `Y_0`
+/// (keeping it: BIC +7.4, held-out cost -0.0 %) and searches the dead time again.
 #[test]
-#[ignore = "issue 13 open: offset + dead time + gyro bias in one record"]
 fn three_effects_in_one_record_are_found_in_turn() {
     // Issue 13's record: rudder offset, dead time and a yaw-rate gyro bias. The bias was
     // missed and the offset named as a buoyancy-induced sway force.

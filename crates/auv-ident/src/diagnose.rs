@@ -200,6 +200,9 @@ pub struct Round {
     pub candidates: Vec<Candidate>,
     /// The candidate accepted in this round, if any.
     pub accepted: Option<Label>,
+    /// An effect accepted earlier and dropped after this round's: the measured effect now in
+    /// the model leaves it no evidence ([`backward_step`]).
+    pub dropped: Option<Dropped>,
     /// Wall time of the round, s.
     pub seconds: f64,
 }
@@ -519,6 +522,7 @@ pub fn diagnose(
                 symptoms: sym,
                 candidates: Vec::new(),
                 accepted: None,
+                dropped: None,
                 seconds: t_round.elapsed().as_secs_f64(),
             });
             break;
@@ -565,7 +569,11 @@ pub fn diagnose(
                 Outcome::Fitted(f) if f.significant => Some((c, f)),
                 _ => None,
             })
-            .max_by(|a, b| a.1.cost_reduction.total_cmp(&b.1.cost_reduction));
+            .max_by(|a, b| {
+                (a.1.held, a.1.cost_reduction)
+                    .partial_cmp(&(b.1.held, b.1.cost_reduction))
+                    .unwrap_or(std::cmp::Ordering::Equal)
+            });
         let confounded = best.and_then(|(c, f)| {
             confounded_with(c, f, &candidates, &opts.effects, &valid, &settings, &ctx)
         });
@@ -576,6 +584,14 @@ pub fn diagnose(
             if !f.profile.is_empty() {
                 profiled.push((f.own[0].0.clone(), f.own[0].2, f.intervals[0]));
             }
+            if f.held {
+                profiled.extend(
+                    f.own
+                        .iter()
+                        .zip(&f.intervals)
+                        .map(|(o, iv)| (o.0.clone(), o.2, *iv)),
+                );
+            }
             (c.label(), f.stage.clone())
         });
         rounds.push(Round {
@@ -583,6 +599,7 @@ pub fn diagnose(
             symptoms: sym,
             candidates: candidates.clone(),
             accepted: accepted.as_ref().map(|a| a.0.clone()),
+            dropped: None,
             seconds: t_round.elapsed().as_secs_f64(),
         });
         let accepted_label = accepted.as_ref().map(|a| a.0.clone());
@@ -629,6 +646,39 @@ pub fn diagnose(
                     })
                     .collect();
                 stage = next;
+                if let Some(d) = backward_step(
+                    &mut stage,
+                    base,
+                    &train,
+                    &valid,
+                    &settings,
+                    &opts.thresholds,
+                ) {
+                    findings.retain(|f| {
+                        !(f.effect == d.label.effect && f.actuator == d.label.actuator)
+                    });
+                    profiled.retain(|p| !d.own.contains(&p.0));
+                    if let Some(r) = rounds.last_mut() {
+                        r.dropped = Some(d);
+                    }
+                    // A profiled parameter (a dead time) was searched with the dropped
+                    // effect standing in for the measured one: searched again.
+                    for (label, name, effect) in stage.chain.profiled_effects() {
+                        let accepted = stage.chain.labels();
+                        let ctx = stage.context(base, &[], &accepted);
+                        let Some(grid) = effect.profile(&ctx.on(label.actuator.as_deref())) else {
+                            continue;
+                        };
+                        if let Some((better, se, iv)) =
+                            search::reprofile(&stage, &name, grid, &train, &valid, &settings)
+                        {
+                            stage = better;
+                            if let Some(p) = profiled.iter_mut().find(|p| p.0 == name) {
+                                (p.1, p.2) = (se, iv);
+                            }
+                        }
+                    }
+                }
             }
             None => break,
         }
@@ -667,6 +717,65 @@ pub fn diagnose(
         noise: outputs.into_iter().zip(sigma).collect(),
         seconds: t_start.elapsed().as_secs_f64(),
     })
+}
+
+/// An accepted effect dropped again by [`backward_step`].
+#[derive(Clone, Debug)]
+pub struct Dropped {
+    /// The effect.
+    pub label: Label,
+    /// Its own parameters' names.
+    pub own: Vec<String>,
+    /// The training BIC change that keeping it brings (above the threshold: too little).
+    pub delta_bic: f64,
+    /// The relative held-out cost decrease that keeping it brings.
+    pub cost_reduction: f64,
+}
+
+/// The backward step: once an effect measured without the model is in it
+/// ([`Effect::held`]), an effect accepted earlier may have stood in for it (to `v` and `r`
+/// a yaw-rate gyro bias is a constant sway force with a rudder offset). Each fitted effect
+/// of `stage` is tested against the stage without it, re-fitted; the one whose keeping
+/// brings the least is dropped when it fails both the BIC and the held-out threshold
+/// against the others, as it would fail them if it were a candidate now. At most one per
+/// round (the others are tested again after the next). `stage` becomes the reduced stage.
+fn backward_step(
+    stage: &mut Stage,
+    base: &str,
+    train: &[Experiment],
+    valid: &[Experiment],
+    settings: &FitSettings,
+    thresholds: &Thresholds,
+) -> Option<Dropped> {
+    if !stage.chain.has_measured() {
+        return None;
+    }
+    let fitted = stage.chain.fitted_labels();
+    let accepted = stage.chain.labels();
+    let ctx = stage.context(base, &[], &accepted);
+    let weakest = fitted
+        .iter()
+        .filter_map(|l| {
+            let reduced = search::without(stage, l, &ctx, train, valid, settings)?;
+            let delta_bic = stage.bic() - reduced.bic();
+            let cost_reduction = 1.0 - stage.held.cost / reduced.held.cost;
+            Some((l, reduced, delta_bic, cost_reduction))
+        })
+        .filter(|(_, r, _, _)| r.plausibility.passed || !stage.plausibility.passed)
+        .max_by(|a, b| a.2.total_cmp(&b.2))?;
+    let (label, reduced, delta_bic, cost_reduction) = weakest;
+    if delta_bic <= thresholds.max_delta_bic || cost_reduction >= thresholds.min_cost_reduction {
+        return None;
+    }
+    let dropped = Dropped {
+        label: label.clone(),
+        own: stage.chain.own_of(label),
+        delta_bic,
+        cost_reduction,
+    };
+    let earlier = std::mem::take(&mut stage.earlier);
+    *stage = Stage { earlier, ..reduced };
+    Some(dropped)
 }
 
 /// Sets finding `f`'s parameters, standard errors, intervals and description to the final

@@ -26,6 +26,8 @@ struct Layer {
     own: Vec<String>,
     /// Whether its first parameter is profiled (acts on the data).
     profiled: bool,
+    /// Whether its parameters are held at a model-free estimate ([`Effect::held`]).
+    held: bool,
     /// Vehicle parameters freed by a vehicle-level effect (empty for a wrapper).
     vehicle: Vec<VehicleParamSpec>,
 }
@@ -78,17 +80,86 @@ impl Chain {
             .collect()
     }
 
+    /// The accepted effects whose parameters the model fits (not the measured ones, not the
+    /// command timing): those a later effect can make redundant.
+    pub fn fitted_labels(&self) -> Vec<Label> {
+        self.layers
+            .iter()
+            .filter(|l| !l.held && l.effect.name() != super::timing::NAME)
+            .map(|l| Label::new(l.effect.name(), l.actuator.as_deref()))
+            .collect()
+    }
+
+    /// The accepted effects with a profiled parameter (not the command timing): `(label,
+    /// the parameter's name, the effect)`.
+    pub fn profiled_effects(&self) -> Vec<(Label, String, Arc<dyn Effect>)> {
+        self.layers
+            .iter()
+            .filter(|l| l.profiled && !l.held && l.effect.name() != super::timing::NAME)
+            .map(|l| {
+                (
+                    Label::new(l.effect.name(), l.actuator.as_deref()),
+                    l.own[0].clone(),
+                    l.effect.clone(),
+                )
+            })
+            .collect()
+    }
+
+    /// True when an accepted effect's parameters are held at a model-free measurement.
+    pub fn has_measured(&self) -> bool {
+        self.layers.iter().any(|l| l.held)
+    }
+
+    /// The names of the own parameters of the accepted effect `label`.
+    pub fn own_of(&self, label: &Label) -> Vec<String> {
+        self.layers
+            .iter()
+            .filter(|l| Label::new(l.effect.name(), l.actuator.as_deref()) == *label)
+            .flat_map(|l| l.own.clone())
+            .collect()
+    }
+
+    /// The chain without the accepted effect `label`: the nominal model extended by every
+    /// other layer again, in order (`ctx`: the stage's context, for the effects' extension).
+    pub fn without(&self, label: &Label, ctx: &Context) -> Result<Chain> {
+        let nominal = match &self.base_vehicle {
+            Some(v) => nominal::dyn_model(NamedModel::Vehicle(Box::new(v.clone()))),
+            None => self.nominal.clone(),
+        };
+        let mut chain = Chain::new(nominal, self.base_vehicle.clone());
+        for l in &self.layers {
+            if Label::new(l.effect.name(), l.actuator.as_deref()) == *label {
+                continue;
+            }
+            let next = {
+                let c = Context {
+                    model: chain.model(),
+                    vehicle: chain.vehicle(),
+                    ..ctx.on(l.actuator.as_deref())
+                };
+                chain.extended(&l.effect, &c)?
+            };
+            chain = next;
+        }
+        Ok(chain)
+    }
+
     /// The names of the last extension's own parameters.
     pub fn last_own(&self) -> &[String] {
         self.layers.last().map_or(&[], |l| l.own.as_slice())
     }
 
-    /// Parameters held fixed by output error (the profiled ones).
+    /// Parameters held fixed by output error: the profiled ones and those held at a
+    /// model-free estimate. Each is an estimated unknown of the BIC.
     pub fn fixed(&self) -> Vec<String> {
         self.layers
             .iter()
-            .filter(|l| l.profiled)
-            .map(|l| l.own[0].clone())
+            .flat_map(|l| match (l.held, l.profiled) {
+                (true, _) => l.own.clone(),
+                (false, true) => vec![l.own[0].clone()],
+                (false, false) => Vec::new(),
+            })
             .collect()
     }
 
@@ -133,6 +204,7 @@ impl Chain {
         };
         let mut next = self.clone();
         let profiled = effect.profile(ctx).is_some();
+        let held = effect.held(ctx).is_some();
         match vehicle_params {
             Some(specs) => {
                 next.layers.push(Layer {
@@ -140,6 +212,7 @@ impl Chain {
                     actuator: ctx.actuator.map(str::to_string),
                     own: specs.iter().map(|s| s.spec.name.clone()).collect(),
                     profiled,
+                    held,
                     vehicle: specs,
                 });
                 next.rebuild(ctx)?;
@@ -157,6 +230,7 @@ impl Chain {
                     actuator: ctx.actuator.map(str::to_string),
                     own,
                     profiled,
+                    held,
                     vehicle: Vec::new(),
                 });
                 next.model = model;

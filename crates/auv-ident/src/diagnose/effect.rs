@@ -256,6 +256,17 @@ pub trait Effect: Send + Sync {
         None
     }
 
+    /// For an effect whose parameters the data measures without the model (a gyro bias from
+    /// the rate against its angle's change, [`crate::diagnose::effects::sensor_bias::kinematic_bias`]):
+    /// each own parameter's `(value, standard error)`. They are held there by output error
+    /// (counted as estimated unknowns in the BIC), and a significant candidate of this kind
+    /// is accepted before the effects the model fits: those can take up its error in a
+    /// combination (to `v` and `r` a yaw-rate bias is a constant sway force with a rudder
+    /// offset), the measurement cannot. Default: none (the parameters are fitted).
+    fn held(&self, _ctx: &Context) -> Option<Vec<(f64, f64)>> {
+        None
+    }
+
     /// For an effect whose first parameter acts on the data rather than in the equations
     /// (a dead time shifts the logged command): the values to scan. That parameter is then
     /// held fixed by output error and found by a profile search.

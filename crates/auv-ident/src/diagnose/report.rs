@@ -292,6 +292,15 @@ impl Diagnosis {
                     }
                 }
             }
+            if let Some(d) = &round.dropped {
+                let _ = writeln!(
+                    s,
+                    "  then {} dropped: beside the measured effect, keeping it changes the BIC by {:+.1} and the held-out cost by {:+.1}% (no evidence left)",
+                    d.label,
+                    d.delta_bic,
+                    -100.0 * d.cost_reduction
+                );
+            }
         }
         let _ = writeln!(s, "\nfindings");
         if r.findings.is_empty() {

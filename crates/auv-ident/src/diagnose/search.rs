@@ -181,6 +181,9 @@ pub struct Fitted {
     pub plausibility: Plausibility,
     /// Whether every threshold holds.
     pub significant: bool,
+    /// Whether the effect's parameters are held at a model-free measurement
+    /// ([`Effect::held`]): when significant, it is accepted before the fitted ones.
+    pub held: bool,
     /// The thresholds that failed.
     pub failed: Vec<String>,
     /// The profile `(value, training cost)` of a profiled parameter.
@@ -407,10 +410,16 @@ pub fn round(
         .collect();
     ranked.sort_by(|a, b| a.1.total_cmp(&b.1));
     let strongest = ranked.first().map_or(0.0, |r| r.1.min(0.0));
+    // A held candidate is accepted before the fitted ones when significant: it is not
+    // compared with the strongest one.
+    let held = |i: usize| {
+        let (e, a) = &candidates[i];
+        e.held(&ctx.on(a.as_deref())).is_some()
+    };
     let selected: Vec<usize> = ranked
         .iter()
         .filter(|(_, b)| *b <= 0.5 * settings.thresholds.max_delta_bic)
-        .filter(|(_, b)| *b <= MIN_SHARE_OF_STRONGEST * strongest)
+        .filter(|(i, b)| *b <= MIN_SHARE_OF_STRONGEST * strongest || held(*i))
         .take(MAX_FULL_FITS)
         .map(|(i, _)| *i)
         .collect();
@@ -445,6 +454,7 @@ pub fn round(
                 let b = ranked.iter().find(|r| r.0 == i).map_or(f64::NAN, |r| r.1);
                 let weak = if b <= 0.5 * settings.thresholds.max_delta_bic
                     && b > MIN_SHARE_OF_STRONGEST * strongest
+                    && !held(i)
                 {
                     format!(
                         ", under {:.0}% of the strongest candidate's {strongest:+.1}",
@@ -793,7 +803,12 @@ fn fit_candidate(
         ..oe_params.clone()
     };
     let with_own = |base: &[f64], own: &[f64]| with_own(base, &own_idx, own);
-    let starts = effect.starts(ctx);
+    // Parameters the data measures without the model start, and stay, at that measurement.
+    let measured = effect.held(ctx).filter(|h| h.len() == own_idx.len());
+    let starts = match &measured {
+        Some(h) => vec![h.iter().map(|v| v.0).collect()],
+        None => effect.starts(ctx),
+    };
     // This candidate's fit of the previous round, the accepted effect at the stage's fit.
     let label = Label::new(effect.name(), ctx.actuator);
     let earlier: Option<Vec<f64>> = stage.earlier.iter().find(|e| e.0 == label).map(|e| {
@@ -930,6 +945,16 @@ fn fit_candidate(
         intervals[0] = iv;
         curve = c;
     }
+    if let Some(h) = &measured {
+        let tq = oe::student_t_975((fit.n_residuals - fit.n_unknowns).max(1) as f64);
+        for (k, &j) in own_idx.iter().enumerate() {
+            let (v, se) = (fit.params[j], h[k].1);
+            own[k].2 = se;
+            intervals[k] = (v - tq * se, v + tq * se);
+            fit.std_errors[j] = se;
+            fit.ci95[j] = intervals[k];
+        }
+    }
     let valid = chain.transform(original_valid, &fit.params)?;
     let held = held_out(&*model, &fit.params, &valid, settings.sigma, control)?;
     let gain = round_gain(&stage.held.fit_percent, &held.fit_percent);
@@ -959,19 +984,34 @@ fn fit_candidate(
     if th.require_signature && !signature.passed {
         failed.push("no signature in the data".to_string());
     }
-    if cost_reduction < th.min_cost_reduction {
-        failed.push(format!(
-            "held-out cost {:+.1}% (needs <= {:.1}%)",
-            -100.0 * cost_reduction,
-            -100.0 * th.min_cost_reduction
-        ));
-    }
-    let best_gain = gain.iter().map(|g| g.1).fold(f64::NEG_INFINITY, f64::max);
-    if !(best_gain >= th.min_gain_pp) {
-        failed.push(format!(
-            "best held-out gain {best_gain:+.2} pp (needs >= {:.2} pp)",
-            th.min_gain_pp
-        ));
+    // Parameters measured without the model (`measured`): the evidence is the measurement
+    // (the signature), and the fit must only not contradict it. Other effects in the model
+    // can stand in for it (a sway force and a rudder offset for a yaw-rate bias), so it need
+    // not improve the fit: the held-out cost may not rise by the threshold, nor the training
+    // cost by the BIC threshold's evidence (beyond the parameters' own `ln m` each).
+    if measured.is_some() {
+        if cost_reduction < -th.min_cost_reduction {
+            failed.push(format!(
+                "held-out cost {:+.1}% with the measured value (at most +{:.1}%)",
+                -100.0 * cost_reduction,
+                100.0 * th.min_cost_reduction
+            ));
+        }
+    } else {
+        if cost_reduction < th.min_cost_reduction {
+            failed.push(format!(
+                "held-out cost {:+.1}% (needs <= {:.1}%)",
+                -100.0 * cost_reduction,
+                -100.0 * th.min_cost_reduction
+            ));
+        }
+        let best_gain = gain.iter().map(|g| g.1).fold(f64::NEG_INFINITY, f64::max);
+        if !(best_gain >= th.min_gain_pp) {
+            failed.push(format!(
+                "best held-out gain {best_gain:+.2} pp (needs >= {:.2} pp)",
+                th.min_gain_pp
+            ));
+        }
     }
     if let Some((c, g)) = gain.iter().find(|g| g.1 < -th.max_loss_pp) {
         failed.push(format!(
@@ -979,7 +1019,15 @@ fn fit_candidate(
             -g, th.max_loss_pp
         ));
     }
-    if !(delta_bic <= th.max_delta_bic) {
+    if measured.is_some() {
+        let rise = delta_bic - own_idx.len() as f64 * (fit.n_residuals as f64).ln();
+        if !(rise <= -th.max_delta_bic) {
+            failed.push(format!(
+                "training fit worse by {rise:+.1} in BIC units with the measured value (at most {:+.1})",
+                -th.max_delta_bic
+            ));
+        }
+    } else if !(delta_bic <= th.max_delta_bic) {
         failed.push(format!(
             "BIC {delta_bic:+.1} (needs <= {:.1})",
             th.max_delta_bic
@@ -998,6 +1046,7 @@ fn fit_candidate(
         signature,
         plausibility: plaus.clone(),
         significant: failed.is_empty(),
+        held: measured.is_some(),
         failed,
         profile: curve,
         stage: Stage {
@@ -1010,6 +1059,49 @@ fn fit_candidate(
             earlier: Vec::new(),
             plausibility: plaus,
         },
+    })
+}
+
+/// The stage without its accepted effect `label`, re-fitted (every other parameter from the
+/// stage's fit; profiled and measured ones held), on the original data `train` and
+/// `original_valid` (before any transform). `None` when the fit fails.
+pub fn without(
+    stage: &Stage,
+    label: &Label,
+    ctx: &Context,
+    train: &[Experiment],
+    original_valid: &[Experiment],
+    settings: &FitSettings,
+) -> Option<Stage> {
+    let chain = stage.chain.without(label, ctx).ok()?;
+    let model = chain.model().clone();
+    let specs = model.params();
+    let control = &settings.oe.step_control;
+    let start = by_name(&specs, &stage.fit.param_names, &stage.fit.params);
+    let data = chain.transform(train, &start).ok()?;
+    let oe_params = settings.oe_params(&*model, chain.fixed());
+    let mut fit = oe::fit(&*model, &data, &start, oe_params).ok()?;
+    let factor = residual_inflation(&*model, &fit, &data, control);
+    inflate(&mut fit, factor);
+    let valid = chain.transform(original_valid, &fit.params).ok()?;
+    let held = held_out(&*model, &fit.params, &valid, settings.sigma, control).ok()?;
+    let plausibility = plausibility::check(
+        settings.base,
+        &model,
+        &fit.params,
+        &fit.std_errors,
+        &data,
+        settings.reference,
+    );
+    Some(Stage {
+        chain,
+        fit,
+        train: data,
+        valid,
+        held,
+        restart: None,
+        earlier: Vec::new(),
+        plausibility,
     })
 }
 

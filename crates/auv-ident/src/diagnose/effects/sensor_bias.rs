@@ -13,9 +13,19 @@
 //! it), and one on a velocity without a position has no kinematic check, so neither is a
 //! candidate.
 //!
-//! Parameter `b_<rate>` (rad/s), starts at the kinematic estimate. Signature: `|b_kin|` is
-//! more than three standard errors from zero and the fitted bias agrees with it (within three
-//! combined standard errors or 30%).
+//! With roll and pitch in the data the angle's rate is the Euler kinematics of the measured
+//! rates (Fossen's `T(Theta)`, [`kinematic_bias`]); a heading logged in `(-pi, pi]` is
+//! unwrapped sample to sample.
+//!
+//! Parameter `b_<rate>` (rad/s), **held at the kinematic estimate** ([`Effect::held`]): the
+//! model's outputs cannot tell it apart. With `v` and `r` fitted, a yaw-rate bias is a
+//! constant sway force and yaw moment `(-a12 b_r, -a22 b_r)`, which a rudder offset with a
+//! sway force spans exactly; fitted free beside them the bias is rank-deficient, and accepted
+//! after them it adds nothing. The kinematic estimate is model-free and about as precise as
+//! an output-error one. The candidate is accepted before the fitted effects when its
+//! signature passes and the fit does not contradict it; the fitted effects that stood in for
+//! it are then dropped by the diagnosis's backward step. Signature: `|b_kin|` is more than
+//! three standard errors from zero.
 
 use crate::diagnose::effect::{CandidateFit, Context, Effect, Signature, fmt_num};
 use crate::diagnose::symptoms::robust_noise_std as data_noise_std;
@@ -66,21 +76,58 @@ fn rate_pair(model: &dyn OeModel) -> Option<(String, &'static str)> {
     })
 }
 
+/// The kinematic rate of `angle` from the measured rates at row `k` (ZYX Euler angles,
+/// Fossen's `T(Theta)`), and the factor by which a bias of `rate` enters it:
+/// `psi' = (q sin phi + r cos phi) / cos theta`, `theta' = q cos phi - r sin phi`,
+/// `phi' = p + (q sin phi + r cos phi) tan theta`. Absent channels are zero (a planar
+/// model's `psi' = r`).
+fn euler_rate(rate: &str, p: f64, q: f64, r: f64, phi: f64, theta: f64) -> (f64, f64) {
+    let (sp, cp) = phi.sin_cos();
+    let (st, ct) = theta.sin_cos();
+    match rate {
+        "r" => ((q * sp + r * cp) / ct, cp / ct),
+        "q" => (q * cp - r * sp, cp),
+        _ => (p + (q * sp + r * cp) * st / ct, 1.0),
+    }
+}
+
+/// The sum of the wrapped increments of an angle over its valid samples in rows `k0..=k1`:
+/// the change of the unwrapped angle (a heading logged in `(-pi, pi]` crosses the cut).
+fn angle_change(a: &[f64], k0: usize, k1: usize) -> f64 {
+    let mut prev: Option<f64> = None;
+    let mut total = 0.0;
+    for &v in a[k0..=k1].iter().filter(|v| v.is_finite()) {
+        if let Some(p) = prev {
+            let d = v - p;
+            total += d - std::f64::consts::TAU * (d / std::f64::consts::TAU).round();
+        }
+        prev = Some(v);
+    }
+    total
+}
+
 /// The kinematic bias estimate `(b_kin, standard error, seconds of data)` of `rate` against
-/// `angle`, pooled over experiments (weighted by duration).
+/// `angle`, pooled over experiments by weighted least squares. Per experiment, with the
+/// other rates and angles where logged (held between their samples):
+///
+/// ```text
+/// integral of f(rates_measured, angles) dt - (angle(t_end) - angle(t_start)) = b * integral of g dt
+/// ```
+///
+/// ([`euler_rate`]), the left side's variance `2 sigma_angle^2 + sigma_rate^2 dt T`.
 pub fn kinematic_bias(
     exps: &[crate::data::Experiment],
     rate: &str,
     angle: &str,
 ) -> Option<(f64, f64, f64)> {
-    let (mut num, mut var, mut total) = (0.0, 0.0, 0.0);
+    let (mut gr, mut gg, mut total) = (0.0, 0.0, 0.0);
     for e in exps {
-        let (Some(r), Some(a)) = (e.channel(rate), e.channel(angle)) else {
+        let (Some(rm), Some(a)) = (e.channel(rate), e.channel(angle)) else {
             continue;
         };
         let t = e.t();
         let both: Vec<usize> = (0..t.len())
-            .filter(|&k| r[k].is_finite() && a[k].is_finite())
+            .filter(|&k| rm[k].is_finite() && a[k].is_finite())
             .collect();
         let (Some(&k0), Some(&k1)) = (both.first(), both.last()) else {
             continue;
@@ -89,21 +136,54 @@ pub fn kinematic_bias(
         if span <= 0.0 {
             continue;
         }
-        let idx: Vec<usize> = (k0..=k1).filter(|&k| r[k].is_finite()).collect();
-        let integral: f64 = idx
-            .windows(2)
-            .map(|w| 0.5 * (r[w[0]] + r[w[1]]) * (t[w[1]] - t[w[0]]))
-            .sum();
-        let b = (integral - (a[k1] - a[k0])) / span;
+        // Every channel of the kinematics at row k: the rate's own column for `rate`, the
+        // others held from their last valid sample (zero where never logged).
+        let held = |name: &str| -> Vec<f64> {
+            if name == rate {
+                return rm.to_vec();
+            }
+            let Some(c) = e.channel(name) else {
+                return vec![0.0; t.len()];
+            };
+            let first = c.iter().copied().find(|v| v.is_finite()).unwrap_or(0.0);
+            let mut last = first;
+            c.iter()
+                .map(|&v| {
+                    if v.is_finite() {
+                        last = v;
+                    }
+                    last
+                })
+                .collect()
+        };
+        let (p, q, r, phi, theta) = (held("p"), held("q"), held("r"), held("phi"), held("theta"));
+        let idx: Vec<usize> = (k0..=k1).filter(|&k| rm[k].is_finite()).collect();
+        let fg: Vec<(f64, f64)> = idx
+            .iter()
+            .map(|&k| euler_rate(rate, p[k], q[k], r[k], phi[k], theta[k]))
+            .collect();
+        let (mut int_f, mut int_g) = (0.0, 0.0);
+        for (w, x) in idx.windows(2).zip(fg.windows(2)) {
+            let h = t[w[1]] - t[w[0]];
+            int_f += 0.5 * (x[0].0 + x[1].0) * h;
+            int_g += 0.5 * (x[0].1 + x[1].1) * h;
+        }
+        let lhs = int_f - angle_change(a, k0, k1);
         let s_a = data_noise_std(t, a).unwrap_or(0.0);
-        let s_r = data_noise_std(t, r).unwrap_or(0.0);
+        let s_r = data_noise_std(t, rm).unwrap_or(0.0);
         let dt = span / idx.len().max(1) as f64;
-        let v = 2.0 * s_a * s_a / (span * span) + s_r * s_r * dt / span;
-        num += b * span;
-        var += v * span * span;
+        let v = (2.0 * s_a * s_a + s_r * s_r * dt * span).max(f64::MIN_POSITIVE);
+        gr += int_g * lhs / v;
+        gg += int_g * int_g / v;
         total += span;
     }
-    (total > 0.0).then(|| (num / total, var.sqrt() / total, total))
+    (total > 0.0 && gg > 0.0).then(|| (gr / gg, gg.sqrt().recip(), total))
+}
+
+/// The kinematic estimate of the model's rate bias, with its standard error.
+fn kinematic_estimate(ctx: &Context) -> Option<(f64, f64)> {
+    let (rate, angle) = rate_pair(&**ctx.model)?;
+    kinematic_bias(ctx.train, &rate, angle).map(|(b, se, _)| (b, se))
 }
 
 impl Effect for SensorBias {
@@ -150,11 +230,11 @@ impl Effect for SensorBias {
     }
 
     fn starts(&self, ctx: &Context) -> Vec<Vec<f64>> {
-        let b = rate_pair(&**ctx.model)
-            .and_then(|(r, a)| kinematic_bias(ctx.train, &r, a))
-            .map(|x| x.0)
-            .unwrap_or(0.0);
-        vec![vec![b]]
+        vec![vec![kinematic_estimate(ctx).map_or(0.0, |x| x.0)]]
+    }
+
+    fn held(&self, ctx: &Context) -> Option<Vec<(f64, f64)>> {
+        kinematic_estimate(ctx).map(|x| vec![x])
     }
 
     fn describe(&self, ctx: &Context, own: &[(String, f64, f64)]) -> String {
@@ -178,21 +258,22 @@ impl Effect for SensorBias {
         let Some((b, se, secs)) = kinematic_bias(ctx.train, &rate, angle) else {
             return Signature::new(false, "no data for the kinematic check");
         };
-        let (bf, sf) = (fit.own[0].1, fit.own[0].2);
+        let (bf, _) = fit.own(&format!("b_{rate}"));
         let z = if se > 0.0 {
             b.abs() / se
         } else {
             f64::INFINITY
         };
-        let tol = (3.0 * (se * se + sf * sf).sqrt()).max(0.3 * b.abs());
+        // The fitted value is the held one unless the effect is fitted (a user's model with
+        // the parameter free): then it must agree with the measurement.
+        let tol = (3.0 * se).max(0.3 * b.abs());
         Signature::new(
             z > 3.0 && (bf - b).abs() <= tol,
             format!(
-                "{rate} and d({angle})/dt disagree by {} rad/s over {:.0} s of data ({:.1} standard errors); fitted b_{rate} = {}",
+                "{rate} and d({angle})/dt disagree by {} rad/s over {:.0} s of data ({:.1} standard errors); b_{rate} held there",
                 fmt_num(b),
                 secs,
-                z,
-                fmt_num(bf)
+                z
             ),
         )
     }
