@@ -410,19 +410,37 @@ pub fn round(
         .collect();
     ranked.sort_by(|a, b| a.1.total_cmp(&b.1));
     let strongest = ranked.first().map_or(0.0, |r| r.1.min(0.0));
-    // A held candidate is accepted before the fitted ones when significant: it is not
-    // compared with the strongest one.
-    let held = |i: usize| {
+    // A measured candidate ([`Effect::held`]) is accepted before the fitted ones when its
+    // measurement is more than three standard errors from zero and the fit does not
+    // contradict it: it is fitted in full then (first), whatever its predicted decrease.
+    let measured_z = |i: usize| {
         let (e, a) = &candidates[i];
-        e.held(&ctx.on(a.as_deref())).is_some()
+        e.held(&ctx.on(a.as_deref())).map(|h| {
+            h.iter()
+                .map(|(v, se)| v.abs() / se)
+                .fold(f64::INFINITY, f64::min)
+        })
     };
-    let selected: Vec<usize> = ranked
+    let measured = |i: usize| measured_z(i).map(|z| z > 3.0);
+    let ln_m = m.ln();
+    let mut selected: Vec<usize> = ranked
         .iter()
-        .filter(|(_, b)| *b <= 0.5 * settings.thresholds.max_delta_bic)
-        .filter(|(i, b)| *b <= MIN_SHARE_OF_STRONGEST * strongest || held(*i))
-        .take(MAX_FULL_FITS)
+        .filter(|(i, b)| {
+            measured(*i) == Some(true)
+                && *b - own_count(&candidates[*i], stage, ctx) as f64 * ln_m
+                    <= -settings.thresholds.max_delta_bic
+        })
         .map(|(i, _)| *i)
         .collect();
+    selected.extend(
+        ranked
+            .iter()
+            .filter(|(i, _)| measured(*i).is_none())
+            .filter(|(_, b)| *b <= 0.5 * settings.thresholds.max_delta_bic)
+            .filter(|(_, b)| *b <= MIN_SHARE_OF_STRONGEST * strongest)
+            .map(|(i, _)| *i),
+    );
+    selected.truncate(MAX_FULL_FITS);
     let chosen: Vec<(usize, Screening)> = selected
         .iter()
         .filter_map(|&i| match &screened[i] {
@@ -452,9 +470,14 @@ pub fn round(
             Some(Err(o)) => o.clone(),
             Some(Ok(s)) => {
                 let b = ranked.iter().find(|r| r.0 == i).map_or(f64::NAN, |r| r.1);
-                let weak = if b <= 0.5 * settings.thresholds.max_delta_bic
+                let weak = if let Some(z) = measured_z(i) {
+                    if z > 3.0 {
+                        ", the fit contradicts the measured value".to_string()
+                    } else {
+                        format!(", the measured value {z:.1} standard errors from zero")
+                    }
+                } else if b <= 0.5 * settings.thresholds.max_delta_bic
                     && b > MIN_SHARE_OF_STRONGEST * strongest
-                    && !held(i)
                 {
                     format!(
                         ", under {:.0}% of the strongest candidate's {strongest:+.1}",

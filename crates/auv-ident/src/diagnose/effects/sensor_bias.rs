@@ -278,3 +278,49 @@ impl Effect for SensorBias {
         )
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::data::Experiment;
+
+    /// A vehicle turning at a steady 0.1 rad/s of yaw rate with 20 deg of roll, 10 deg of
+    /// pitch and a pitch rate of 0.02 rad/s, its heading integrated from Fossen's
+    /// `psi' = (q sin phi + r cos phi) / cos theta` and logged in `(-pi, pi]` (it wraps
+    /// about 10 times in 600 s), the yaw-rate gyro reading `r + b`.
+    fn turning(b: f64) -> Experiment {
+        let dt = 0.5;
+        let n = 1201;
+        let (phi, theta, q, r) = (20f64.to_radians(), 10f64.to_radians(), 0.02, 0.1);
+        let psi_rate = (q * phi.sin() + r * phi.cos()) / theta.cos();
+        let t: Vec<f64> = (0..n).map(|k| k as f64 * dt).collect();
+        let wrap = |a: f64| a - std::f64::consts::TAU * (a / std::f64::consts::TAU).round();
+        let mut e = Experiment::new("turn", t.clone()).unwrap();
+        e.insert("psi", t.iter().map(|s| wrap(0.3 + psi_rate * s)).collect())
+            .unwrap();
+        e.insert("r", vec![r + b; n]).unwrap();
+        e.insert("q", vec![q; n]).unwrap();
+        e.insert("phi", vec![phi; n]).unwrap();
+        e.insert("theta", vec![theta; n]).unwrap();
+        e
+    }
+
+    #[test]
+    fn the_bias_through_the_euler_kinematics_of_a_wrapped_heading() {
+        // Noise-free data: the estimate is exact up to rounding (the integrand is constant,
+        // so the trapezoid rule is exact).
+        let b = 0.004;
+        let (est, _, secs) = kinematic_bias(&[turning(b)], "r", "psi").unwrap();
+        assert!((est - b).abs() < 1e-12, "estimate {est}, truth {b}");
+        assert_eq!(secs, 600.0);
+        let (zero, _, _) = kinematic_bias(&[turning(0.0)], "r", "psi").unwrap();
+        assert!(zero.abs() < 1e-12, "no bias: {zero}");
+        // Without roll and pitch (psi' = r) the same data would read a bias of
+        // r - psi' = 0.1 - 0.1024 = -0.0024 rad/s: the kinematics matter at 20 deg of roll.
+        let mut flat = turning(0.0);
+        flat.insert("phi", vec![0.0; 1201]).unwrap();
+        flat.insert("theta", vec![0.0; 1201]).unwrap();
+        let (wrong, _, _) = kinematic_bias(&[flat], "r", "psi").unwrap();
+        assert!((wrong + 0.00237).abs() < 1e-4, "{wrong}");
+    }
+}
