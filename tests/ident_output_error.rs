@@ -444,3 +444,86 @@ fn the_fit_stops_when_the_predicted_decrease_is_below_the_tolerance() {
         "the step the prediction skipped lowers the cost by {gain:e}"
     );
 }
+
+/// The sandwich covariance of coloured residuals ([`oe::hac_covariance`]) against the
+/// spread of the estimates over 40 noise seeds of one record (600 s at 2 Hz, rudder steps
+/// held 3-10 s). With white noise of the weights' level it agrees with the Gauss-Newton
+/// covariance; with AR(1) noise of `rho = 0.9` (a correlation time of 5 s, as a model error
+/// has) the estimates spread several times more than the Gauss-Newton covariance says, and
+/// the sandwich follows them.
+#[test]
+fn the_sandwich_covariance_follows_the_spread_of_coloured_residuals() {
+    let truth = reference_steering();
+    let clean = steering_experiment(&truth, 1200, 0.5, [0.0, 0.0, -1.0], 31).unwrap();
+    let model = steering_model(std::slice::from_ref(&clean));
+    let params = OeParams {
+        weights: Weights::NoiseStd(vec![("v".into(), SIGMA[0]), ("r".into(), SIGMA[1])]),
+        reweight: false,
+        ..OeParams::default()
+    };
+    // (empirical variance, mean Gauss-Newton variance, mean sandwich variance) per parameter.
+    let spread = |rho: f64| -> Vec<(f64, f64, f64)> {
+        let seeds = 40;
+        let np = truth.params().len();
+        let (mut est, mut gn, mut hac) = (vec![Vec::new(); np], vec![0.0; np], vec![0.0; np]);
+        for seed in 0..seeds {
+            let mut rng = auv_ident::test_models::SplitMix64::new(500 + seed);
+            let mut exp = clean.clone();
+            for (c, s) in [("v", SIGMA[0]), ("r", SIGMA[1])] {
+                let mut e = s * rng.gaussian();
+                let noisy: Vec<f64> = clean
+                    .channel(c)
+                    .unwrap()
+                    .iter()
+                    .map(|y| {
+                        let v = y + e;
+                        e = rho * e + (1.0 - rho * rho).sqrt() * s * rng.gaussian();
+                        v
+                    })
+                    .collect();
+                exp.insert(c, noisy).unwrap();
+            }
+            let data = std::slice::from_ref(&exp);
+            let rep = oe::fit(&model, data, &truth.params(), params.clone()).unwrap();
+            let cov = oe::hac_covariance(&model, data, &rep, params.clone()).unwrap();
+            for j in 0..np {
+                est[j].push(rep.params[j]);
+                gn[j] += rep.covariance[(j, j)] / seeds as f64;
+                hac[j] += cov[(j, j)] / seeds as f64;
+            }
+        }
+        (0..np)
+            .map(|j| {
+                let m = est[j].iter().sum::<f64>() / est[j].len() as f64;
+                let v =
+                    est[j].iter().map(|x| (x - m).powi(2)).sum::<f64>() / (est[j].len() - 1) as f64;
+                (v, gn[j], hac[j])
+            })
+            .collect()
+    };
+    // White: measured 0.85-1.03 of the spread (Gauss-Newton 0.89-1.13). An empirical
+    // variance over 40 seeds is uncertain by sqrt(2 / 39) = 23 %: 0.5-1.7 is three of that.
+    for (v, _, hac) in spread(0.0) {
+        assert!(
+            (0.5..1.7).contains(&(hac / v)),
+            "white: sandwich {:.2} of the spread",
+            hac / v
+        );
+    }
+    // AR(1), rho = 0.9: measured Gauss-Newton 0.23-0.44 of the spread, the sandwich 0.57-0.69
+    // (the Bartlett kernel's truncation and the estimated residuals keep it short of 1). Each
+    // at least 1.4 times the Gauss-Newton variance and half the spread.
+    for (v, gn, hac) in spread(0.9) {
+        assert!(
+            gn / v < 0.5,
+            "AR(1): Gauss-Newton {:.2} of the spread",
+            gn / v
+        );
+        assert!(
+            hac / v > 0.5 && hac > 1.4 * gn,
+            "AR(1): sandwich {:.2}, Gauss-Newton {:.2}",
+            hac / v,
+            gn / v
+        );
+    }
+}

@@ -260,6 +260,9 @@ pub struct OeSolver<'a, M: OeModel + ?Sized> {
     /// `[J | r]`, column-major, rebuilt and factorised in place at every evaluation with
     /// sensitivities (allocated once).
     aug: Vec<f64>,
+    /// When set, a copy of the weighted `J` of the last evaluation with sensitivities, made
+    /// before the factorisation overwrites it ([`hac_covariance`]).
+    jacobian: Option<Vec<f64>>,
 }
 
 impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
@@ -408,6 +411,7 @@ impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
             ny: d.ny,
             chan,
             aug: Vec::new(),
+            jacobian: None,
         };
         s.eval = s.evaluate(&s.vars.clone())?;
         let names = s.unknown_names();
@@ -518,6 +522,10 @@ impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
             return Err(Error::NonFiniteCost {
                 iteration: self.iteration,
             });
+        }
+        if jacobian && let Some(j) = self.jacobian.as_mut() {
+            j.clear();
+            j.extend_from_slice(&aug[..n * m]);
         }
         let factors = jacobian.then(|| {
             aug[n * m..].copy_from_slice(&r);
@@ -770,6 +778,80 @@ impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
             at_bound,
         })
     }
+}
+
+/// The covariance of the free parameters of the fit `report` (of `model` to `experiments`
+/// with `params`, the weights and fixed parameters of that fit) that holds for residuals
+/// that are coloured and whose scale differs between channels: the sandwich
+/// `(J^T J)^-1 Omega (J^T J)^-1 m / (m - n)` with `J` the weighted sensitivities at the fit
+/// (initial states included) and `Omega` the Newey-West (Bartlett-kernel) long-run
+/// covariance of the scores `s_k = sum_c J_kc^T r_kc`, summed over the channels of each
+/// sample `k`, to `floor(sqrt(samples))` lags within each experiment. The Gauss-Newton
+/// covariance `(J^T J)^-1 s^2` assumes white residuals of one scale; a model error that is
+/// slow in one channel and not in another (a sway equation a dead time disturbs) makes it
+/// too small for the parameters of that channel, and a single inflation factor cannot say
+/// which. Newey and West (1987), Econometrica 55, 703-708.
+///
+/// Errors: those of [`OeSolver::new`] (the same as the fit's), or a rank-deficient `J`.
+pub fn hac_covariance<M: OeModel + ?Sized>(
+    model: &M,
+    experiments: &[Experiment],
+    report: &OeReport,
+    params: OeParams,
+) -> Result<DMatrix<f64>> {
+    let mut s = OeSolver::new(model, experiments, &report.params, params)?;
+    for (e, x0) in s.exps.iter().zip(&report.initial_states) {
+        for (q, &i) in e.x0_free.iter().enumerate() {
+            if let Some(&v) = x0.get(i) {
+                s.vars[e.x0_col + q] = v;
+            }
+        }
+    }
+    s.jacobian = Some(Vec::new());
+    let vars = s.vars.clone();
+    let eval = s.evaluate(&vars)?;
+    let j = s.jacobian.take().unwrap_or_default();
+    let rn = &eval.factors()?.rn;
+    check_rank(rn, &s.unknown_names())?;
+    let n = vars.len();
+    let m = eval.r.len();
+    let rinv = rn
+        .clone()
+        .solve_upper_triangular(&DMatrix::identity(n, n))
+        .ok_or(Error::NotIdentifiable {
+            params: s.unknown_names(),
+            condition: f64::INFINITY,
+        })?;
+    let bread = &rinv * rinv.transpose();
+    // Scores per sample, in the row order of `evaluate_with`.
+    let mut omega = DMatrix::<f64>::zeros(n, n);
+    let mut row = 0;
+    for e in &s.exps {
+        let mut scores: Vec<DVector<f64>> = Vec::new();
+        for ym_k in e.y.chunks_exact(s.ny) {
+            let rows = ym_k.iter().filter(|v| v.is_finite()).count();
+            if rows == 0 {
+                continue;
+            }
+            let sk = DVector::from_fn(n, |q, _| {
+                (row..row + rows).map(|i| j[q * m + i] * eval.r[i]).sum()
+            });
+            scores.push(sk);
+            row += rows;
+        }
+        let lags = (scores.len() as f64).sqrt().floor() as usize;
+        for (k, sk) in scores.iter().enumerate() {
+            omega += sk * sk.transpose();
+            for l in 1..=lags.min(k) {
+                let w = 1.0 - l as f64 / (lags + 1) as f64;
+                let cross = sk * scores[k - l].transpose();
+                omega += (&cross + cross.transpose()) * w;
+            }
+        }
+    }
+    let cov = &bread * omega * &bread * (m as f64 / (m - n) as f64);
+    let nf = s.free.len();
+    Ok(cov.view((0, 0), (nf, nf)).into_owned())
 }
 
 /// True when `v` is at the finite bound `lower` or `upper` (the projection puts a parameter
