@@ -542,6 +542,14 @@ pub fn diagnose(
                 targets.into_iter().map(move |a| (e.clone(), a))
             })
             .filter(|(e, a)| !accepted_before.contains(&Label::new(e.name(), a.as_deref())))
+            // An effect the backward step dropped is not tried again (no cycle of accepting
+            // and dropping it).
+            .filter(|(e, a)| {
+                !rounds
+                    .iter()
+                    .filter_map(|r: &Round| r.dropped.as_ref())
+                    .any(|d| d.label == Label::new(e.name(), a.as_deref()))
+            })
             .collect();
         // Longest first: the previous round's times, else the profiled effects (a profile
         // search is several fits).
