@@ -709,21 +709,12 @@ impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
     /// The report at the current point (normally after [`OeSolver::next_iter`] returned a
     /// reason).
     pub fn finish(self) -> Result<OeReport> {
-        let rn = self.eval.factors()?.rn.clone();
         let names = self.unknown_names();
-        check_rank(&rn, &names)?;
         let n = self.vars.len();
         let m = self.eval.r.len();
         let dof = (m - n) as f64;
         let s2 = self.eval.cost / dof;
-        let rinv = rn
-            .clone()
-            .solve_upper_triangular(&DMatrix::identity(n, n))
-            .ok_or(Error::NotIdentifiable {
-                params: names.clone(),
-                condition: f64::INFINITY,
-            })?;
-        let cov_all = &rinv * rinv.transpose() * s2;
+        let cov_all = inverse_normal(&self.eval.factors()?.rn, &names)? * s2;
         let nf = self.free.len();
         let covariance = cov_all.view((0, 0), (nf, nf)).into_owned();
         let theta = self.params();
@@ -811,18 +802,9 @@ pub fn hac_covariance<M: OeModel + ?Sized>(
     let vars = s.vars.clone();
     let eval = s.evaluate(&vars)?;
     let j = s.jacobian.take().unwrap_or_default();
-    let rn = &eval.factors()?.rn;
-    check_rank(rn, &s.unknown_names())?;
+    let bread = inverse_normal(&eval.factors()?.rn, &s.unknown_names())?;
     let n = vars.len();
     let m = eval.r.len();
-    let rinv = rn
-        .clone()
-        .solve_upper_triangular(&DMatrix::identity(n, n))
-        .ok_or(Error::NotIdentifiable {
-            params: s.unknown_names(),
-            condition: f64::INFINITY,
-        })?;
-    let bread = &rinv * rinv.transpose();
     // Scores per sample, in the row order of `evaluate_with`.
     let mut omega = DMatrix::<f64>::zeros(n, n);
     let mut row = 0;
@@ -994,6 +976,21 @@ fn qr_parts(aug: &mut [f64], m: usize, n: usize) -> Factors {
     let rn = r.view((0, 0), (n, n)).into_owned();
     let qtr = DVector::from_fn(n, |i, _| r[(i, n)]);
     Factors { qtr, dcol, rn }
+}
+
+/// `(J^T J)^-1 = R^-1 R^-T` from `R` of `J = Q R`, after the rank check (`names`: the
+/// unknowns, for the error).
+fn inverse_normal(rn: &DMatrix<f64>, names: &[String]) -> Result<DMatrix<f64>> {
+    check_rank(rn, names)?;
+    let n = rn.ncols();
+    let rinv = rn
+        .clone()
+        .solve_upper_triangular(&DMatrix::identity(n, n))
+        .ok_or(Error::NotIdentifiable {
+            params: names.to_vec(),
+            condition: f64::INFINITY,
+        })?;
+    Ok(&rinv * rinv.transpose())
 }
 
 fn check_rank(rn: &DMatrix<f64>, names: &[String]) -> Result<()> {

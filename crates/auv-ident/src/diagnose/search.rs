@@ -413,15 +413,17 @@ pub fn round(
     // A measured candidate ([`Effect::held`]) is accepted before the fitted ones when its
     // measurement is more than three standard errors from zero and the fit does not
     // contradict it: it is fitted in full then (first), whatever its predicted decrease.
-    let measured_z = |i: usize| {
-        let (e, a) = &candidates[i];
-        e.held(&ctx.on(a.as_deref())).map(|h| {
-            h.iter()
-                .map(|(v, se)| v.abs() / se)
-                .fold(f64::INFINITY, f64::min)
+    let measured_z: Vec<Option<f64>> = candidates
+        .iter()
+        .map(|(e, a)| {
+            e.held(&ctx.on(a.as_deref())).map(|h| {
+                h.iter()
+                    .map(|(v, se)| v.abs() / se)
+                    .fold(f64::INFINITY, f64::min)
+            })
         })
-    };
-    let measured = |i: usize| measured_z(i).map(|z| z > 3.0);
+        .collect();
+    let measured = |i: usize| measured_z[i].map(|z| z > 3.0);
     let ln_m = m.ln();
     let mut selected: Vec<usize> = ranked
         .iter()
@@ -470,7 +472,7 @@ pub fn round(
             Some(Err(o)) => o.clone(),
             Some(Ok(s)) => {
                 let b = ranked.iter().find(|r| r.0 == i).map_or(f64::NAN, |r| r.1);
-                let weak = if let Some(z) = measured_z(i) {
+                let weak = if let Some(z) = measured_z[i] {
                     if z > 3.0 {
                         ", the fit contradicts the measured value".to_string()
                     } else {

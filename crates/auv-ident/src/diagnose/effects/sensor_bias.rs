@@ -136,25 +136,11 @@ pub fn kinematic_bias(
         if span <= 0.0 {
             continue;
         }
-        // Every channel of the kinematics at row k: the rate's own column for `rate`, the
-        // others held from their last valid sample (zero where never logged).
-        let held = |name: &str| -> Vec<f64> {
-            if name == rate {
-                return rm.to_vec();
-            }
-            let Some(c) = e.channel(name) else {
-                return vec![0.0; t.len()];
-            };
-            let first = c.iter().copied().find(|v| v.is_finite()).unwrap_or(0.0);
-            let mut last = first;
-            c.iter()
-                .map(|&v| {
-                    if v.is_finite() {
-                        last = v;
-                    }
-                    last
-                })
-                .collect()
+        // Every channel of the kinematics at row k, held from its last valid sample (zero
+        // where never logged); only the rows with a valid `rate` are integrated.
+        let held = |name: &str| {
+            e.held_input(&e.name, name)
+                .unwrap_or_else(|_| vec![0.0; t.len()])
         };
         let (p, q, r, phi, theta) = (held("p"), held("q"), held("r"), held("phi"), held("theta"));
         let idx: Vec<usize> = (k0..=k1).filter(|&k| rm[k].is_finite()).collect();
