@@ -175,6 +175,65 @@ fn overrides_match_dynamics_and_finite_differences() {
     }
 }
 
+/// The metacentric height moves the centre of gravity: `f_with` at `BG = b` equals the
+/// vehicle rebuilt from its file with `z_g = z_b + b` (its `M_RB`, Coriolis terms and
+/// restoring moment), to 1e-12 relative (the correction is solved in another order than the
+/// rebuilt vehicle's `M^-1`), with and without a current. The file's linear damping is
+/// written out as derivatives first, since REMUS's time constants set the roll and pitch
+/// damping from BG (the parameter keeps the damping). The dual derivative matches a central
+/// difference (step 1e-5 m; `BG` enters `M` nonlinearly) to 1e-6 relative, and at the
+/// file's value the override is the vehicle's own `f` (bit for bit without current).
+#[test]
+fn the_metacentric_height_moves_the_centre_of_gravity_in_the_mass_matrix() {
+    let mut file = remus_file();
+    let d = Vehicle::new(&file).unwrap().damping().linear().to_owned();
+    file.damping.time_constants = None;
+    file.damping.linear = Some(auv_core::vehicle::params::LinearDamping {
+        X_u: -d[0][0],
+        Y_v: -d[1][1],
+        Z_w: -d[2][2],
+        K_p: -d[3][3],
+        M_q: -d[4][4],
+        N_r: -d[5][5],
+        Y_r: -d[1][5],
+        N_v: -d[5][1],
+        Z_q: -d[2][4],
+        M_w: -d[4][2],
+    });
+    for current in [Current::NONE, Current::horizontal(0.3, 0.8)] {
+        let veh = Vehicle::new(&file).unwrap().with_current(current);
+        let bg = VehicleParam::parse("BG_m", &veh).unwrap();
+        let pv = ParamVehicle::new(veh.clone());
+        let b0 = pv.nominal(bg).unwrap();
+        assert!((b0 - 0.02).abs() < 1e-15, "{b0}");
+        for (x, u) in states() {
+            let (f0, f1) = (veh.f(&x, &u), pv.f_with(&x, &u, &[bg], &[b0]));
+            if current == Current::NONE {
+                assert_eq!(f0, f1, "bit for bit without current");
+            } else {
+                assert!(norm(&(f1 - f0)) <= 1e-12 * norm(&f0));
+            }
+            for b in [0.005, 0.03, 0.06] {
+                let mut moved = file.clone();
+                moved.r_g_m[2] = file.r_b_m[2] + b;
+                let truth = Vehicle::new(&moved).unwrap().with_current(current);
+                let f0 = truth.f(&x, &u);
+                let f1 = pv.f_with(&x, &u, &[bg], &[b]);
+                let err = norm(&(f1 - f0));
+                assert!(err <= 1e-12 * norm(&f0), "BG {b}: error {err:e}");
+                let h = 1e-5;
+                let fd = pv
+                    .f_with(&x.map(Dual::cst), &u.map(Dual::cst), &[bg], &[Dual::var(b)])
+                    .map(|d| d.eps);
+                let num = (pv.f_with(&x, &u, &[bg], &[b + h]) - pv.f_with(&x, &u, &[bg], &[b - h]))
+                    / (2.0 * h);
+                let e = norm(&(fd - num));
+                assert!(e <= 1e-6 * norm(&num), "BG {b}: dual {fd:?} fd {num:?}");
+            }
+        }
+    }
+}
+
 /// Zig-zag-like rudder program: +-10 deg switched every 6-9 s (seeded), propeller constant.
 fn zigzag(t: &[f64], rng: &mut SplitMix64) -> Vec<f64> {
     let amp = 10f64.to_radians();

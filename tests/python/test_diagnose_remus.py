@@ -113,7 +113,7 @@ CASES = [
     (
         "bg",
         rt.Hidden(r_g_z_m=0.03),
-        ("restoring_moment", None, {"BG": (0.03, 0.1)}),
+        ("restoring_moment", None, {"BG": (0.03, 0.02)}),
         {},
     ),
     (
@@ -128,15 +128,10 @@ CASES = [
 
 # Effects the diagnosis misses in these records (measured): expected failures until it finds
 # them (strict: a pass is reported, so the mark cannot outlive the fix).
-KNOWN_MISSES = {
-    # BG comes back within 3 % (0.0290 m), then a false stern-plane asymmetry of 4 % is named:
-    # the truth moves the centre of gravity in the rigid-body inertia as well, the vehicle
-    # file's BG_m moves it in the restoring moment only, and the roll error left in turns is
-    # taken up by the fin (issue 14, open). (This diagnosis hung in nalgebra's SVD on a NaN
-    # sensitivity before the decompositions were bounded; it now takes about 30 s.)
-    "bg": "BG right, then a false thrust_asymmetry(delta_s): the CG moves in the restoring "
-    "moment only (issue 14, open)",
-}
+KNOWN_MISSES: dict = {}
+# (BG came back within 3 %, then a false stern-plane asymmetry of 4 % was named, until the
+# vehicle file's BG_m moved the centre of gravity in the rigid-body mass matrix as the truth
+# does, not only in the restoring moment.)
 # (A rudder asymmetry, the negative side at 0.8 of the positive gain, was missed here until the
 # integration steps were limited by the fastest actuator mode (OeModel::max_step): the
 # sensitivities of the fins' states had been wrong on steady stretches.)

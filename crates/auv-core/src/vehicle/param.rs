@@ -24,6 +24,13 @@
 //!
 //! - **Restoring terms** (`W_minus_B_n`, `x_b_m`, `BG_m`) enter `g(eta)` linearly too, through
 //!   the net weight `W - B` and the arm `W r_g - B r_b`.
+//! - **The metacentric height** `BG_m` moves the centre of gravity, so it also changes the
+//!   rigid-body mass matrix by `dM = M_RB(r_g + dz e_z) - M_RB(r_g)` (the coupling `m z_g`
+//!   and the parallel-axis inertia). With the still-water acceleration `a_0 = M^-1 F_0`, the
+//!   model `(M + dM) nu' = F_0 + dF - C_dM(nu_r) nu_r` is solved as
+//!   `nu' = a_0 + (M + dM)^-1 (dF - C_dM(nu_r) nu_r - dM a_0)` by Gaussian elimination in
+//!   [`Real`] arithmetic (a mass matrix is positive definite: no pivoting needed). At the
+//!   file's value every correction is an exact zero.
 //! - **An actuator's time constant** (`fins.<i>.time_constant_s`, `thrusters.<i>.time_constant_s`)
 //!   replaces the actuator state's rate `(clamp(c) - a) / T`; it is not a force.
 //!
@@ -38,6 +45,7 @@ use crate::actuators::{Actuator, AdvanceSpeed, MAX_ACTUATORS, Speeds};
 use crate::kinematics::{EulerTrig, cross, mat3_tr_mul_vec};
 use crate::real::Real;
 use crate::restoring::{Restoring, RestoringTerms};
+use crate::rigid_body::coriolis_from_momenta;
 use crate::system::Dynamics;
 
 /// A vehicle parameter that [`ParamVehicle::f_with`] can take as a [`Real`] value.
@@ -71,8 +79,10 @@ pub enum VehicleParam {
     NetWeight,
     /// Longitudinal position `x_b` of the centre of buoyancy, m (a pitch moment `B x_b`).
     CbX,
-    /// Metacentric height `BG = z_g - z_b`, m, changed through `z_g` in the restoring moment
-    /// only (the mass matrix keeps the file's centre of gravity).
+    /// Metacentric height `BG = z_g - z_b`, m, changed through the centre of gravity's
+    /// height `z_g` (the centre of buoyancy stays): in the restoring moment `W r_g`, and in
+    /// the rigid-body mass matrix `M_RB(r_g)` with its Coriolis-centripetal terms (the
+    /// mass and the inertia about the CG stay).
     Bg,
     /// First-order time constant of the actuator at that index, s (its limits and rate
     /// limit stay).
@@ -181,6 +191,8 @@ impl ParamVehicle {
         }
         // The still-water model at the relative velocity.
         let mut dx = self.still.f(&xr, u);
+        let a0: [T; 6] = core::array::from_fn(|i| dx[idx::U + i]);
+        let mut dz_g = None;
         for i in 0..3 {
             dx[i] += vc_n[i];
         }
@@ -248,7 +260,10 @@ impl ParamVehicle {
                         VehicleParam::CbX => {
                             RestoringTerms::from_parts(0.0, [-rs.buoyancy_n, 0.0, 0.0])
                         }
-                        _ => RestoringTerms::from_parts(0.0, [0.0, 0.0, rs.weight_n]),
+                        _ => {
+                            dz_g = Some(dp);
+                            RestoringTerms::from_parts(0.0, [0.0, 0.0, rs.weight_n])
+                        }
                     };
                     unit.g(&down_b).map(|g| -g)
                 }
@@ -305,16 +320,98 @@ impl ParamVehicle {
                 df[k] += unit[k] * dp;
             }
         }
-        let m_inv = v.mass_matrix_inverse();
-        for i in 0..6 {
-            let mut acc = T::zero();
-            for j in 0..6 {
-                acc += df[j] * m_inv[i][j];
+        let corr = match dz_g {
+            Some(dz) => moved_cg_correction(v, dz, &nu_r, &a0, &df),
+            None => {
+                let m_inv = v.mass_matrix_inverse();
+                core::array::from_fn(|i| {
+                    let mut acc = T::zero();
+                    for j in 0..6 {
+                        acc += df[j] * m_inv[i][j];
+                    }
+                    acc
+                })
             }
-            dx[idx::U + i] += acc;
+        };
+        for i in 0..6 {
+            dx[idx::U + i] += corr[i];
         }
         dx
     }
+}
+
+/// `nu' - a_0` with the centre of gravity `dz` lower (see the module documentation):
+/// `(M + dM)^-1 (df - C_dM(nu_r) nu_r - dM a_0)`.
+fn moved_cg_correction<T: Real>(
+    v: &Vehicle,
+    dz: T,
+    nu_r: &[T; 6],
+    a0: &[T; 6],
+    df: &[T; 6],
+) -> [T; 6] {
+    let m_rb = v.rigid_body_mass_matrix();
+    let m = m_rb[0][0];
+    let r0 = v.restoring().r_g;
+    let r1 = [
+        T::from_f64(r0[0]),
+        T::from_f64(r0[1]),
+        T::from_f64(r0[2]) + dz,
+    ];
+    // dM = m [[0, -S(dz e_z)], [S(dz e_z), -(S(r1)^2 - S(r0)^2)]], S(a)^2 = a a^T - |a|^2 I.
+    let n0 = r0[0] * r0[0] + r0[1] * r0[1] + r0[2] * r0[2];
+    let n1 = r1[0] * r1[0] + r1[1] * r1[1] + r1[2] * r1[2];
+    let mut dm = [[T::zero(); 6]; 6];
+    let mdz = dz * m;
+    dm[0][4] = mdz;
+    dm[1][3] = -mdz;
+    dm[3][1] = -mdz;
+    dm[4][0] = mdz;
+    for i in 0..3 {
+        for j in 0..3 {
+            let mut d = r1[i] * r1[j] - T::from_f64(r0[i] * r0[j]);
+            if i == j {
+                d -= n1 - T::from_f64(n0);
+            }
+            dm[3 + i][3 + j] = -(d * m);
+        }
+    }
+    let mul = |a: &[T; 6]| -> [T; 6] {
+        core::array::from_fn(|i| {
+            let mut acc = T::zero();
+            for j in 0..6 {
+                acc += dm[i][j] * a[j];
+            }
+            acc
+        })
+    };
+    let p = mul(nu_r);
+    let c = coriolis_from_momenta(&[p[0], p[1], p[2]], &[p[3], p[4], p[5]], nu_r);
+    let da = mul(a0);
+    let mut b: [T; 6] = core::array::from_fn(|i| df[i] - c[i] - da[i]);
+    let mm = v.mass_matrix();
+    let mut a: [[T; 6]; 6] =
+        core::array::from_fn(|i| core::array::from_fn(|j| dm[i][j] + T::from_f64(mm[i][j])));
+    // Gaussian elimination without pivoting (positive definite), then back substitution.
+    for k in 0..6 {
+        for i in k + 1..6 {
+            let f = a[i][k] / a[k][k];
+            for j in k..6 {
+                let akj = a[k][j];
+                a[i][j] -= f * akj;
+            }
+            let bk = b[k];
+            b[i] -= f * bk;
+        }
+    }
+    let mut x = [T::zero(); 6];
+    for i in (0..6).rev() {
+        let mut acc = b[i];
+        for j in i + 1..6 {
+            acc -= a[i][j] * x[j];
+        }
+        x[i] = acc / a[i][i];
+    }
+    x
 }
 
 fn nominal_of(v: &Vehicle, p: VehicleParam) -> Option<f64> {
