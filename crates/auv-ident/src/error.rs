@@ -160,6 +160,10 @@ pub enum Error {
     },
 
     // --- methods ---
+    /// The fit was stopped by its caller ([`crate::oe::Cancel`]): another fit made it
+    /// unnecessary.
+    #[error("the fit was cancelled")]
+    Cancelled,
     /// The discrete-time system matrix has no real logarithm (an eigenvalue on the closed
     /// negative real axis), so no continuous-time model samples to it.
     #[error(

@@ -70,6 +70,40 @@ pub struct OeParams {
     pub fixed: Vec<String>,
     /// Error control of the simulations.
     pub step_control: StepControl,
+    /// Stops the fit with [`Error::Cancelled`] at its next iteration once set.
+    pub cancel: Cancel,
+}
+
+/// A flag that stops a running fit ([`OeParams::cancel`]): set from another thread when the
+/// fit's result is no longer needed. Settings with flags compare equal.
+#[derive(Debug, Clone, Default)]
+pub struct Cancel(Option<std::sync::Arc<std::sync::atomic::AtomicBool>>);
+
+impl Cancel {
+    /// A flag that can be set ([`Cancel::set`]).
+    pub fn new() -> Self {
+        Self(Some(Default::default()))
+    }
+
+    /// Sets the flag: every fit holding it stops.
+    pub fn set(&self) {
+        if let Some(f) = &self.0 {
+            f.store(true, std::sync::atomic::Ordering::Relaxed);
+        }
+    }
+
+    /// Whether the flag is set.
+    pub fn is_set(&self) -> bool {
+        self.0
+            .as_ref()
+            .is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed))
+    }
+}
+
+impl PartialEq for Cancel {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 impl Default for OeParams {
@@ -85,6 +119,7 @@ impl Default for OeParams {
             reweight: true,
             fixed: Vec::new(),
             step_control: sim::default_step_control(),
+            cancel: Cancel::default(),
         }
     }
 }
@@ -277,6 +312,9 @@ impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
         start: &[f64],
         params: OeParams,
     ) -> Result<Self> {
+        if params.cancel.is_set() {
+            return Err(Error::Cancelled);
+        }
         let d = dims(model);
         let specs = model.params();
         if start.len() != d.np {
@@ -557,6 +595,9 @@ impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
     pub fn next_iter(&mut self) -> Result<Option<TerminationReason>> {
         if let Some(r) = self.done {
             return Ok(Some(r));
+        }
+        if self.params.cancel.is_set() {
+            return Err(Error::Cancelled);
         }
         if self.iteration >= self.params.max_iterations {
             return Ok(self.stop(TerminationReason::MaxIterations));

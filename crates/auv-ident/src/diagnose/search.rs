@@ -301,6 +301,13 @@ pub const MAX_FULL_FITS: usize = 4;
 /// `quadratic_damping`, 3-4 s, that ended implausible.)
 pub const MIN_SHARE_OF_STRONGEST: f64 = 0.2;
 
+/// Screened candidates fitted before the strongest significant fit's decrease is known:
+/// the others need a fifth of it too ([`MIN_SHARE_OF_STRONGEST`]). (A vehicle's
+/// `quadratic_damping` predicted at a quarter of a rudder offset's one-step decrease took
+/// 2.7 s to end without a signature, beside the offset's fit of 0.2 s whose decrease was a
+/// third larger than predicted.)
+pub const LEAD_FITS: usize = 2;
+
 /// `f` of each item on `threads` workers, started in decreasing order of `cost`; results in
 /// item order (`None` where `f` panicked).
 fn parallel_map<T: Sync, R: Send>(
@@ -450,18 +457,92 @@ pub fn round(
             _ => None,
         })
         .collect();
-    let full = parallel_map(&chosen, &[], settings.threads, |(i, s)| {
+    // The leading fits decide the others: those after them are kept only when their
+    // predicted decrease is still a fifth of the strongest significant fit's (whose decrease
+    // the prediction can miss by a third). They run beside the leading ones, and are
+    // cancelled as soon as the leading ones decide against them; the decision depends on
+    // the leading fits alone, so the same fits are reported whatever the threads' timing.
+    let lead = chosen.len().min(LEAD_FITS);
+    let keep = |lead_fits: &[Option<f64>]| -> (f64, Vec<bool>) {
+        let strongest_fit = lead_fits.iter().flatten().fold(strongest, |a, b| a.min(*b));
+        let keep = chosen
+            .iter()
+            .enumerate()
+            .map(|(k, (i, _))| {
+                k < lead
+                    || measured(*i) == Some(true)
+                    || ranked
+                        .iter()
+                        .find(|r| r.0 == *i)
+                        .is_some_and(|r| r.1 <= MIN_SHARE_OF_STRONGEST * strongest_fit)
+            })
+            .collect();
+        (strongest_fit, keep)
+    };
+    let significant_bic = |c: &Candidate| match &c.outcome {
+        Outcome::Fitted(f) if f.significant => Some(f.delta_bic),
+        _ => None,
+    };
+    let cancels: Vec<oe::Cancel> = chosen.iter().map(|_| oe::Cancel::new()).collect();
+    let lead_done = std::sync::Mutex::new(vec![None; lead]);
+    let lead_left = AtomicUsize::new(lead);
+    let order: Vec<usize> = (0..chosen.len()).collect();
+    let full = parallel_map(&order, &[], settings.threads, |&k| {
+        let (i, s) = &chosen[k];
         let (e, a) = &candidates[*i];
-        candidate(
+        if cancels[k].is_set() {
+            return None;
+        }
+        let oe = OeParams {
+            cancel: cancels[k].clone(),
+            ..settings.oe.clone()
+        };
+        let with_cancel = FitSettings {
+            oe: &oe,
+            ..*settings
+        };
+        let c = candidate(
             e,
             a.as_deref(),
             stage,
             ctx,
             original_valid,
-            settings,
+            &with_cancel,
             Some(s),
-        )
+        );
+        if k < lead
+            && let Ok(mut d) = lead_done.lock()
+        {
+            d[k] = significant_bic(&c);
+            if lead_left.fetch_sub(1, Ordering::SeqCst) == 1 {
+                for (flag, kept) in cancels.iter().zip(keep(&d).1) {
+                    if !kept {
+                        flag.set();
+                    }
+                }
+            }
+        }
+        Some(c)
     });
+    // The decision again, from the leading results as returned (also when one was lost).
+    let lead_fits: Vec<Option<f64>> = full[..lead]
+        .iter()
+        .map(|c| {
+            c.as_ref()
+                .and_then(|c| c.as_ref().and_then(significant_bic))
+        })
+        .collect();
+    let (fitted_strongest, kept) = keep(&lead_fits);
+    let chosen: Vec<(usize, Screening)> = chosen
+        .into_iter()
+        .zip(&kept)
+        .filter_map(|(c, k)| k.then_some(c))
+        .collect();
+    let full: Vec<Option<Candidate>> = full
+        .into_iter()
+        .zip(&kept)
+        .filter_map(|(c, k)| k.then(|| c.flatten()))
+        .collect();
     let mut out: Vec<Candidate> = Vec::with_capacity(candidates.len());
     for (i, t) in candidates.iter().enumerate() {
         if let Some(k) = chosen.iter().position(|(j, _)| *j == i) {
@@ -483,6 +564,13 @@ pub fn round(
                 {
                     format!(
                         ", under {:.0}% of the strongest candidate's {strongest:+.1}",
+                        100.0 * MIN_SHARE_OF_STRONGEST
+                    )
+                } else if b <= 0.5 * settings.thresholds.max_delta_bic
+                    && b > MIN_SHARE_OF_STRONGEST * fitted_strongest
+                {
+                    format!(
+                        ", under {:.0}% of the strongest fit's {fitted_strongest:+.1}",
                         100.0 * MIN_SHARE_OF_STRONGEST
                     )
                 } else {
