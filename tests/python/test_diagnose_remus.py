@@ -117,6 +117,51 @@ CASES = [
         {},
     ),
     (
+        "propeller_offset",
+        rt.Hidden(offset={"n": 50.0 / 60.0}),
+        ("control_offset", "n", {"n_0": (50.0 / 60.0, 0.05)}),
+        {},
+    ),
+    (
+        "propeller_dead_time",
+        rt.Hidden(dead_time_s={"n": 1.0}),
+        ("actuator_delay", "n", {"tau_d_n": (1.0, 0.1)}),
+        {},
+    ),
+    (
+        "propeller_stop",
+        # Commands 1100-1500 rpm, the shaft stops at 1300.
+        rt.Hidden(limit={"n": 1300.0 / 60.0}),
+        ("actuator_saturation", "n", {"n_max": (1300.0 / 60.0, 0.05)}),
+        {},
+    ),
+    (
+        "stern_lag",
+        rt.Hidden(lag_s={"delta_s": 0.8}),
+        ("actuator_lag", "delta_s", {"T_delta_s": (0.8, 0.2)}),
+        {},
+    ),
+    (
+        "stern_asymmetry",
+        rt.Hidden(asymmetry={"delta_s": 0.8}),
+        ("thrust_asymmetry", "delta_s", {"k_asym_delta_s": (0.2 / 1.8, 0.2)}),
+        {},
+    ),
+    (
+        "cb_forward",
+        # 1 mm forward: a bow-up trim moment B x_B of 0.3 N m, about 3 deg of pitch.
+        rt.Hidden(cb_x_m=0.001),
+        ("buoyancy_offset", None, {"x_B": (0.001, 0.1)}),
+        {},
+    ),
+    (
+        "munk",
+        # Five percent of the Munk moments the file drops.
+        rt.Hidden(munk=0.05),
+        ("coupling", None, {}),
+        {},
+    ),
+    (
         "rudder_asymmetry",
         # Negative rudder at 0.8 of the positive gain: k = (1 - 0.8) / (1 + 0.8).
         rt.Hidden(asymmetry={"delta_r": 0.8}),
@@ -128,7 +173,13 @@ CASES = [
 
 # Effects the diagnosis misses in these records (measured): expected failures until it finds
 # them (strict: a pass is reported, so the mark cannot outlive the fix).
-KNOWN_MISSES: dict = {}
+KNOWN_MISSES = {
+    # The coupling's fit takes up 90 % of the held-out cost, but its linear part is unstable
+    # at the data's mean state (eigenvalue real part 0.38 1/s) where the file's is stable, so
+    # the plausibility check refuses it; whether the truth is unstable there too is not
+    # checked. The report says the model does not explain the data (r 6.9 times the noise).
+    "munk": "coupling fitted, refused as implausible (unstable linear part)",
+}
 # (BG came back within 3 %, then a false stern-plane asymmetry of 4 % was named, until the
 # vehicle file's BG_m moved the centre of gravity in the rigid-body mass matrix as the truth
 # does, not only in the restoring moment.)

@@ -692,10 +692,16 @@ pub fn diagnose(
         }
     }
     if findings.is_empty() {
-        symptoms_text.push(format!(
-            "no candidate effect improves the held-out fit significantly: the {} model explains the data",
-            opts.model
-        ));
+        symptoms_text.push(match symptoms::unexplained(&stage_symptoms(&stage)) {
+            None => format!(
+                "no candidate effect improves the held-out fit significantly: the {} model explains the data",
+                opts.model
+            ),
+            Some(far) => format!(
+                "no candidate effect improves the held-out fit significantly, but the {} model does not explain the data ({far}): the cause is not among the candidates",
+                opts.model
+            ),
+        });
     }
     widen_to_hac(&mut stage, &settings);
     let mut nominal = nominal;

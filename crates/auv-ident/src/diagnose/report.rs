@@ -304,7 +304,22 @@ impl Diagnosis {
         }
         let _ = writeln!(s, "\nfindings");
         if r.findings.is_empty() {
-            let _ = writeln!(s, "  none: the {} model explains the data", r.model);
+            let far = self
+                .rounds
+                .first()
+                .and_then(|round| super::symptoms::unexplained(&round.symptoms));
+            match far {
+                None => {
+                    let _ = writeln!(s, "  none: the {} model explains the data", r.model);
+                }
+                Some(far) => {
+                    let _ = writeln!(
+                        s,
+                        "  none named, but the {} model does not explain the data ({far}): the cause is not among the candidates",
+                        r.model
+                    );
+                }
+            }
         }
         for (k, f) in r.findings.iter().enumerate() {
             let on = f

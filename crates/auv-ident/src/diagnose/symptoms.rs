@@ -50,6 +50,28 @@ pub struct ChannelSymptoms {
     pub lag1: f64,
 }
 
+/// RMS error over the noise above which a channel's error is far from explained.
+pub const UNEXPLAINED_RMS_OVER_NOISE: f64 = 3.0;
+
+/// The channels whose error is more than [`UNEXPLAINED_RMS_OVER_NOISE`] times the noise,
+/// largest first, in words (`theta 205 times the noise, p 13.8 times`), or `None`.
+pub fn unexplained(symptoms: &[ChannelSymptoms]) -> Option<String> {
+    let mut far: Vec<&ChannelSymptoms> = symptoms
+        .iter()
+        .filter(|s| s.rms_over_noise > UNEXPLAINED_RMS_OVER_NOISE)
+        .collect();
+    far.sort_by(|a, b| b.rms_over_noise.total_cmp(&a.rms_over_noise));
+    let words: Vec<String> = far
+        .iter()
+        .enumerate()
+        .map(|(k, s)| {
+            let times = if k == 0 { " times the noise" } else { "" };
+            format!("{} {:.1}{times}", s.channel, s.rms_over_noise)
+        })
+        .collect();
+    (!words.is_empty()).then(|| words.join(", "))
+}
+
 impl ChannelSymptoms {
     /// True when the error is at the noise level with nothing systematic in it.
     pub fn explained(&self) -> bool {
@@ -457,4 +479,40 @@ pub fn channel_symptoms(
         });
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn channel(name: &str, rms_over_noise: f64) -> ChannelSymptoms {
+        ChannelSymptoms {
+            channel: name.into(),
+            fit_percent: 50.0,
+            rms: rms_over_noise,
+            rms_over_noise,
+            bias: 0.0,
+            scale: 1.0,
+            lag_secs: 0.0,
+            conditions: Vec::new(),
+            correlations: Vec::new(),
+            lag1: 0.0,
+        }
+    }
+
+    /// Channels more than three times the noise are listed, largest first; at 3.0 or below
+    /// the model is not said to miss anything.
+    #[test]
+    fn the_channels_far_above_the_noise_are_named_largest_first() {
+        let s = [
+            channel("u", 1.1),
+            channel("theta", 205.1),
+            channel("p", 13.8),
+        ];
+        assert_eq!(
+            unexplained(&s).as_deref(),
+            Some("theta 205.1 times the noise, p 13.8")
+        );
+        assert_eq!(unexplained(&[channel("u", 3.0), channel("v", 0.9)]), None);
+    }
 }

@@ -19,7 +19,8 @@
 //! `B x_B`).
 //!
 //! Parameter `Z_0` or `Y_0` (or `W_minus_B`, `x_B`), starts at zero (the file's `x_B`).
-//! Signature: `Z_0`, `Y_0` or `W_minus_B` more than three standard errors from zero.
+//! Signature: `Z_0`, `Y_0` or `W_minus_B` more than three standard errors from zero, or for a
+//! vehicle `x_B` that far from the file's (a trim moment of a neutrally buoyant vehicle).
 
 use crate::diagnose::effect::{
     CandidateFit, Context, Effect, Signature, VehicleParamSpec, fmt_num,
@@ -135,7 +136,27 @@ impl Effect for BuoyancyOffset {
         format!("constant {} = {} m/s^2", own[0].0, fmt_num(own[0].1))
     }
 
-    fn signature(&self, _ctx: &Context, fit: &CandidateFit) -> Signature {
+    fn signature(&self, ctx: &Context, fit: &CandidateFit) -> Signature {
+        if let Some(spec) = self.vehicle_params(ctx)
+            && spec.len() == 2
+            && fit.own.len() == 2
+        {
+            // A trim moment alone (a centre of buoyancy ahead or aft of the file's, the
+            // vehicle neutrally buoyant) is the effect as much as a net weight.
+            let (w, w_se) = fit.own("W_minus_B");
+            let (x, x_se) = fit.own("x_B");
+            let net = Signature::nonzero("W - B", w, w_se, "a net vertical force");
+            let trim = Signature::nonzero(
+                "x_B - x_B_file",
+                x - spec[1].spec.value,
+                x_se,
+                "a trim moment",
+            );
+            return Signature::new(
+                net.passed || trim.passed,
+                format!("{}; {}", net.text, trim.text),
+            );
+        }
         let (n, v, s) = &fit.own[0];
         Signature::nonzero(n, *v, *s, "a constant force in one axis")
     }

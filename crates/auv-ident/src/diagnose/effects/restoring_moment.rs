@@ -5,8 +5,10 @@
 //! the applied one: `tau_eff = tau - W_BG sin(angle)` (`W_BG` in N m).
 //!
 //! For a 6-DOF vehicle file the restoring moment is the vehicle's own, `W BG` through
-//! `g(eta)`: the metacentric height `BG = z_g - z_b` (m) is freed from the file's value (the
-//! centre of gravity moves in the restoring terms only) when the data has `phi` or `theta`.
+//! `g(eta)`: the metacentric height `BG = z_g - z_b` (m) is freed from the file's value when
+//! the data has `phi` or `theta`. The centre of gravity moves (the centre of buoyancy stays),
+//! in the restoring moment and in the rigid-body mass matrix with its Coriolis terms
+//! ([`auv_core::vehicle::param::VehicleParam::Bg`]).
 //!
 //! Not a candidate for `steering`: it has no roll or pitch state, and the heel's effect on
 //! sway and yaw is what `coupling` tests. Not for `diving` either: its `c13`, `c23` already
