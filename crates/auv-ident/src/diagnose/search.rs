@@ -301,12 +301,12 @@ pub const MAX_FULL_FITS: usize = 4;
 /// `quadratic_damping`, 3-4 s, that ended implausible.)
 pub const MIN_SHARE_OF_STRONGEST: f64 = 0.2;
 
-/// Screened candidates fitted before the strongest significant fit's decrease is known:
-/// the others need a fifth of it too ([`MIN_SHARE_OF_STRONGEST`]). (A vehicle's
+/// Screened candidates fitted before the strongest significant fit's decrease is known (the
+/// best predicted): the others need a fifth of it too ([`MIN_SHARE_OF_STRONGEST`]). (A vehicle's
 /// `quadratic_damping` predicted at a quarter of a rudder offset's one-step decrease took
 /// 2.7 s to end without a signature, beside the offset's fit of 0.2 s whose decrease was a
 /// third larger than predicted.)
-pub const LEAD_FITS: usize = 2;
+pub const LEAD_FITS: usize = 1;
 
 /// `f` of each item on `threads` workers, started in decreasing order of `cost`; results in
 /// item order (`None` where `f` panicked).
@@ -737,8 +737,10 @@ fn screen(
     }
 }
 
-/// The fit of `stage` extended by `effect` on `actuator`, judged (one candidate, no
-/// screening).
+/// The fit of `stage` extended by `effect` on `actuator`, judged (one candidate). With
+/// `settings.screen` a profiled parameter's scan is the screening's one-step prediction over
+/// its grid, as for the round's candidates (a joint fit of a dead time beside a lag scanned
+/// 12 integrated fits, 6-8 s of a REMUS diagnosis, for the confounding check).
 pub fn fit_one(
     effect: &Arc<dyn Effect>,
     actuator: Option<&str>,
@@ -751,7 +753,19 @@ pub fn fit_one(
     effect
         .applies(&ctx)
         .map_err(|why| Error::UnknownModel { name: why })?;
-    fit_candidate(effect, stage, &ctx, original_valid, settings, None)
+    let screening = if settings.screen {
+        screen(effect, stage, &ctx, settings).ok()
+    } else {
+        None
+    };
+    fit_candidate(
+        effect,
+        stage,
+        &ctx,
+        original_valid,
+        settings,
+        screening.as_ref(),
+    )
 }
 
 /// Largest long-run variance factor of a residual.
