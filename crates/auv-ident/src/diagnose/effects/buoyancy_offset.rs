@@ -123,11 +123,20 @@ impl Effect for BuoyancyOffset {
 
     fn describe(&self, ctx: &Context, own: &[(String, f64, f64)]) -> String {
         if ctx.vehicle.is_some() {
-            let mut s = format!(
-                "net weight W - B = {} N ({})",
-                fmt_num(own[0].1),
-                if own[0].1 >= 0.0 { "heavy" } else { "light" }
-            );
+            let (w, se) = (own[0].1, own[0].2);
+            let mut s = if w.abs() > 3.0 * se {
+                format!(
+                    "net weight W - B = {} N ({})",
+                    fmt_num(w),
+                    if w >= 0.0 { "heavy" } else { "light" }
+                )
+            } else {
+                format!(
+                    "neutrally buoyant within the data's resolution (W - B = {} +- {} N)",
+                    fmt_num(w),
+                    fmt_num(se)
+                )
+            };
             if let Some((_, x, _)) = own.get(1) {
                 s.push_str(&format!(", centre of buoyancy at x = {} m", fmt_num(*x)));
             }
