@@ -234,6 +234,46 @@ fn the_metacentric_height_moves_the_centre_of_gravity_in_the_mass_matrix() {
     }
 }
 
+/// The Munk moments: `added_mass.munk_fraction` is 0 on REMUS (whose file drops them), and
+/// `f_with` at fraction `f` equals the file's vehicle plus `f` times the difference between
+/// the vehicle that keeps them (`drop_munk_moments = false`) and the one that drops them, to
+/// 1e-12 relative (the force is linear in `f`; at `f = 1` it is the keeping vehicle), with
+/// and without a current. The dual derivative is that difference too (1e-9 relative).
+#[test]
+fn the_munk_fraction_puts_back_the_dropped_added_mass_terms() {
+    let file = remus_file();
+    let mut keep = file.clone();
+    keep.added_mass.drop_munk_moments = false;
+    for current in [Current::NONE, Current::horizontal(0.3, 0.8)] {
+        let veh = Vehicle::new(&file).unwrap().with_current(current);
+        let kept = Vehicle::new(&keep).unwrap().with_current(current);
+        let munk = VehicleParam::parse("added_mass.munk_fraction", &veh).unwrap();
+        let pv = ParamVehicle::new(veh.clone());
+        assert_eq!(pv.nominal(munk), Some(0.0));
+        assert_eq!(ParamVehicle::new(kept.clone()).nominal(munk), Some(1.0));
+        for (x, u) in states() {
+            let (f0, f1) = (veh.f(&x, &u), kept.f(&x, &u));
+            assert!(norm(&(f1 - f0)) > 1e-3 * norm(&f0), "the Munk terms act");
+            for f in [0.0, 0.05, 0.5, 1.0] {
+                let want = f0 + (f1 - f0) * f;
+                let got = pv.f_with(&x, &u, &[munk], &[f]);
+                let err = norm(&(got - want));
+                assert!(err <= 1e-12 * norm(&want), "f {f}: error {err:e}");
+                let d = pv
+                    .f_with(
+                        &x.map(Dual::cst),
+                        &u.map(Dual::cst),
+                        &[munk],
+                        &[Dual::var(f)],
+                    )
+                    .map(|d| d.eps);
+                let e = norm(&(d - (f1 - f0)));
+                assert!(e <= 1e-9 * norm(&(f1 - f0)), "f {f}: dual error {e:e}");
+            }
+        }
+    }
+}
+
 /// Zig-zag-like rudder program: +-10 deg switched every 6-9 s (seeded), propeller constant.
 fn zigzag(t: &[f64], rng: &mut SplitMix64) -> Vec<f64> {
     let amp = 10f64.to_radians();

@@ -156,9 +156,11 @@ CASES = [
     ),
     (
         "munk",
-        # Five percent of the Munk moments the file drops.
+        # Five percent of the Munk moments the file drops: the straight run is then unstable
+        # (sway-yaw eigenvalue +0.34 1/s at 2.2 m/s, in the truth and in auv's vehicle alike),
+        # which the plausibility check notes instead of refusing. Measured: f_munk 0.0532.
         rt.Hidden(munk=0.05),
-        ("coupling", None, {}),
+        ("coupling", None, {"f_munk": (0.05, 0.15)}),
         {},
     ),
     (
@@ -173,13 +175,11 @@ CASES = [
 
 # Effects the diagnosis misses in these records (measured): expected failures until it finds
 # them (strict: a pass is reported, so the mark cannot outlive the fix).
-KNOWN_MISSES = {
-    # The coupling's fit takes up 90 % of the held-out cost, but its linear part is unstable
-    # at the data's mean state (eigenvalue real part 0.38 1/s) where the file's is stable, so
-    # the plausibility check refuses it; whether the truth is unstable there too is not
-    # checked. The report says the model does not explain the data (r 6.9 times the noise).
-    "munk": "coupling fitted, refused as implausible (unstable linear part)",
-}
+KNOWN_MISSES = {}
+# (Munk coupling 5 % was fitted, taking up 90 % of the held-out cost, then refused as unstable
+# (0.38 1/s): the truth is unstable there too, by the Munk moment, until the check learnt to
+# tell that physics from a fit gone wrong, and the candidate freed the Munk share itself
+# instead of four constant cross-derivatives.)
 # (BG came back within 3 %, then a false stern-plane asymmetry of 4 % was named, until the
 # vehicle file's BG_m moved the centre of gravity in the rigid-body mass matrix as the truth
 # does, not only in the restoring moment.)

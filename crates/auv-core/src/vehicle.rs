@@ -358,6 +358,10 @@ impl Vehicle {
     pub fn added_mass_matrix(&self) -> &Mat6<f64> {
         &self.m_a
     }
+    /// Whether `C_A` goes without its Munk entries (the file's `drop_munk_moments`).
+    pub fn drops_munk_moments(&self) -> bool {
+        self.drop_munk
+    }
     /// Damping model.
     pub fn damping(&self) -> &Damping {
         &self.damping

@@ -590,6 +590,39 @@ impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
         Ok(self.eval.factors()?.qtr.norm_squared())
     }
 
+    /// [`Self::predicted_decrease`] for the best step within the parameters' bounds:
+    /// `|Q^T r|^2 - min |Q^T r - R d|^2` over `lower <= vars + d <= upper` (a box-constrained
+    /// least-squares problem in `R`, solved by [`crate::constrained::constrained_lsq`] when
+    /// the full step leaves the box). A candidate whose unconstrained step has the wrong sign
+    /// (quadratic damping that feeds energy in) predicts what its fit can reach, not what the
+    /// fit's bounds forbid.
+    pub fn predicted_decrease_within_bounds(&self) -> Result<f64> {
+        let f = self.eval.factors()?;
+        let full = f.qtr.norm_squared();
+        let n = self.vars.len();
+        let inside = |d: &DVector<f64>| {
+            (0..n).all(|q| {
+                let t = self.vars[q] + d[q];
+                t >= self.lower[q] && t <= self.upper[q]
+            })
+        };
+        if (0..n).all(|q| self.lower[q] == f64::NEG_INFINITY && self.upper[q] == f64::INFINITY)
+            || inside(&damped_step(&f.rn, &f.qtr, &f.dcol, 0.0))
+        {
+            return Ok(full);
+        }
+        let h = faer::Mat::from_fn(n, n, |i, j| f.rn[(i, j)]);
+        let c = crate::constrained::Constraints {
+            lower: (0..n).map(|q| self.lower[q] - self.vars[q]).collect(),
+            upper: (0..n).map(|q| self.upper[q] - self.vars[q]).collect(),
+            inequalities: Vec::new(),
+            equalities: Vec::new(),
+        };
+        let names: Vec<String> = (0..n).map(|q| format!("d{q}")).collect();
+        let fit = crate::constrained::constrained_lsq(&h, f.qtr.as_slice(), None, &c, &names)?;
+        Ok((full - fit.cost).clamp(0.0, full))
+    }
+
     /// One Gauss-Newton iteration. Returns `Some(reason)` when the fit has stopped (and on
     /// every later call).
     pub fn next_iter(&mut self) -> Result<Option<TerminationReason>> {

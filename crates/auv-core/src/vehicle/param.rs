@@ -31,6 +31,9 @@
 //!   `nu' = a_0 + (M + dM)^-1 (dF - C_dM(nu_r) nu_r - dM a_0)` by Gaussian elimination in
 //!   [`Real`] arithmetic (a mass matrix is positive definite: no pivoting needed). At the
 //!   file's value every correction is an exact zero.
+//! - **The Munk moments** (`added_mass.munk_fraction`, `f`): the entries of `C_A(nu_r)` that
+//!   a file may drop (`drop_munk_moments`) give the force `-f C_A,Munk(nu_r) nu_r`, linear in
+//!   `f` (0 at a file that drops them, 1 at one that keeps them).
 //! - **An actuator's time constant** (`fins.<i>.time_constant_s`, `thrusters.<i>.time_constant_s`)
 //!   replaces the actuator state's rate `(clamp(c) - a) / T`; it is not a force.
 //!
@@ -99,6 +102,10 @@ pub enum VehicleParam {
     FinCl(usize),
     /// Drag coefficient `CD_delta2` of the fin at actuator index, 1/rad^2.
     FinCd(usize),
+    /// The fraction of the Munk entries of `C_A(nu_r)` (the Munk moments and their skew
+    /// partners, [`crate::hydro::MUNK_ENTRIES`]) that act, -: 0 for a file that drops them,
+    /// 1 for one that keeps them. Their force `-f C_A,Munk(nu_r) nu_r` is linear in `f`.
+    MunkFraction,
 }
 
 /// SNAME names of the linear damping derivatives with their matrix entries.
@@ -310,6 +317,9 @@ impl ParamVehicle {
                     one.cd_delta2 = if lift { 0.0 } else { 1.0 };
                     Actuator::Fin(one).force_at(a[i], &nu_r, &s_r, v.rho())
                 }
+                VehicleParam::MunkFraction => {
+                    crate::hydro::munk_terms(v.added_mass_matrix(), &nu_r).map(|m| -m)
+                }
                 VehicleParam::CurrentSpeed
                 | VehicleParam::CurrentDirection
                 | VehicleParam::CurrentDown
@@ -431,6 +441,7 @@ fn nominal_of(v: &Vehicle, p: VehicleParam) -> Option<f64> {
         VehicleParam::NetWeight => Some(v.restoring().weight_n - v.restoring().buoyancy_n),
         VehicleParam::CbX => Some(v.restoring().r_b[0]),
         VehicleParam::Bg => Some(v.restoring().r_g[2] - v.restoring().r_b[2]),
+        VehicleParam::MunkFraction => Some(if v.drops_munk_moments() { 0.0 } else { 1.0 }),
         VehicleParam::TimeConstant(i) => act(i).map(Actuator::time_constant_s),
         VehicleParam::ThrusterTnn { index, reverse } => match act(index)? {
             Actuator::Thruster(t) => Some(if reverse {
@@ -457,6 +468,7 @@ impl VehicleParam {
     /// The parameter at the dotted `path` of the vehicle file schema (`damping.linear.N_r`,
     /// `damping.quadratic.Y_vv`, `damping.crossflow.cd_2d`, `weight_n`, `buoyancy_n`,
     /// `W_minus_B_n`, `x_b_m` (centre of buoyancy), `BG_m` (metacentric height),
+    /// `added_mass.munk_fraction` (the share of the Munk moments that acts),
     /// `thrusters.<i|name>.time_constant_s`, `fins.<i|name>.time_constant_s`,
     /// `thrusters.<i|name>.T_nn_forward` / `T_nn_reverse`, `fins.<i|name>.CL_delta` /
     /// `CD_delta2`) or of the current (`current.speed_mps`, `current.direction_rad`,
@@ -501,6 +513,7 @@ impl VehicleParam {
             ["W_minus_B_n"] => Some(VehicleParam::NetWeight),
             ["x_b_m"] => Some(VehicleParam::CbX),
             ["BG_m"] => Some(VehicleParam::Bg),
+            ["added_mass", "munk_fraction"] => Some(VehicleParam::MunkFraction),
             ["thrusters", w, "time_constant_s"] => {
                 actuator(w, true).map(VehicleParam::TimeConstant)
             }

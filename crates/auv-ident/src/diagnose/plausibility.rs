@@ -96,6 +96,9 @@ pub struct Plausibility {
     pub problems: Vec<String>,
     /// Eigenvalues of `A` at the operating point with a positive real part, 1/s.
     pub unstable: Vec<f64>,
+    /// What the checks found and accepted, in words (an instability that is the physics of
+    /// a fitted parameter: the Munk moment).
+    pub notes: Vec<String>,
 }
 
 /// What an extended model is compared with: the nominal fit's linear part.
@@ -317,8 +320,13 @@ pub fn check(
     let (x, u) = operating_point(&**model, train);
     let (a, b) = linear_parts(model, params, &x, &u);
     let unstable = unstable(&a);
+    let mut notes = Vec::new();
     if let Some(r) = reference {
-        if unstable.len() > r.unstable {
+        if unstable.len() > r.unstable
+            && let Some(note) = physical_instability(model, params, &x, &u, r, &unstable)
+        {
+            notes.push(note);
+        } else if unstable.len() > r.unstable {
             problems.push(format!(
                 "unstable where the reference is stable: eigenvalue real part{} {} 1/s",
                 if unstable.len() > 1 { "s" } else { "" },
@@ -363,7 +371,58 @@ pub fn check(
         passed: problems.is_empty(),
         problems,
         unstable,
+        notes,
     }
+}
+
+/// Parameters whose physics destabilises a vehicle: the Munk moment turns a hull away from
+/// its flow (a bare spheroid is directionally unstable; fins or the hull's lift must
+/// overcome it), so a fitted share of it may leave the straight run unstable, as the real
+/// vehicle is, the nonlinear cross-flow drag bounding the motion.
+const PHYSICALLY_DESTABILISING: [&str; 1] = ["f_munk"];
+
+/// When the unstable eigenvalues beyond the reference's all go with the destabilising
+/// parameters back at their start values (the other fitted values kept), the instability is
+/// theirs: a note in words instead of a violation.
+fn physical_instability(
+    model: &DynModel,
+    params: &[f64],
+    x: &[f64],
+    u: &[f64],
+    reference: &Reference,
+    unstable_now: &[f64],
+) -> Option<String> {
+    let specs = model.params();
+    let mut back = params.to_vec();
+    let mut named = Vec::new();
+    for (k, spec) in specs.iter().enumerate() {
+        if PHYSICALLY_DESTABILISING.contains(&spec.name.as_str()) && back[k] != spec.value {
+            named.push(format!(
+                "{} = {}",
+                spec.name,
+                super::effect::fmt_num(back[k])
+            ));
+            back[k] = spec.value;
+        }
+    }
+    if named.is_empty() {
+        return None;
+    }
+    let (a, _) = linear_parts(model, &back, x, u);
+    (unstable(&a).len() <= reference.unstable).then(|| {
+        format!(
+            "unstable at the operating point (eigenvalue real part{} {} 1/s) by the Munk \
+             moment ({}) alone: the directional instability of a hull, which the real \
+             vehicle has too, not a fit gone wrong",
+            if unstable_now.len() > 1 { "s" } else { "" },
+            unstable_now
+                .iter()
+                .map(|v| super::effect::fmt_num(*v))
+                .collect::<Vec<_>>()
+                .join(", "),
+            named.join(", ")
+        )
+    })
 }
 
 #[cfg(test)]

@@ -35,6 +35,9 @@ pub struct PlausibilityLine {
     /// The violations, in words and numbers.
     #[serde(default)]
     pub problems: Vec<String>,
+    /// What the checks found and accepted, in words (a physical instability).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub notes: Vec<String>,
 }
 
 impl From<&Plausibility> for PlausibilityLine {
@@ -42,6 +45,7 @@ impl From<&Plausibility> for PlausibilityLine {
         Self {
             passed: p.passed,
             problems: p.problems.clone(),
+            notes: p.notes.clone(),
         }
     }
 }

@@ -674,7 +674,7 @@ fn screen(
     let control = &settings.oe.step_control;
     let predicted = |data: &[Experiment], start: &[f64]| -> Option<f64> {
         let s = oe::OeSolver::new(&*model, data, start, oe_params.clone()).ok()?;
-        let c = s.cost() - s.predicted_decrease().ok()?;
+        let c = s.cost() - s.predicted_decrease_within_bounds().ok()?;
         c.is_finite().then_some(c.max(0.0))
     };
     let starts = effect.starts(ctx);

@@ -10,7 +10,12 @@
 //!
 //! - a 6-DOF vehicle file: the linear cross-derivatives the file lacks (at zero), `Y_r` and
 //!   `N_v` when the yaw rate varies, `Z_q` and `M_w` when the pitch rate varies, freed in the
-//!   vehicle's own equations (SNAME units, N s or N s/m).
+//!   vehicle's own equations (SNAME units, N s or N s/m), except those of a row whose linear
+//!   damping fades with speed (not identifiable at cruise); and, when the file drops the Munk
+//!   moments (`drop_munk_moments`), the share `f_munk` of them that acts (0..1, the
+//!   `added_mass.munk_fraction` of `C_A`). A fitted share may leave the straight run
+//!   unstable, as it leaves a real hull: the plausibility check says so in a note instead of
+//!   refusing the fit.
 //!
 //! Starts at zero. Signature: the coupling signal varies by more than three times its noise
 //! level and at least one coefficient is more than three standard errors from zero.
@@ -73,6 +78,17 @@ fn vehicle_terms(ctx: &Context) -> Vec<VehicleParamSpec> {
         ctx.has_column(c) && std > 3.0 * noise
     };
     let mut out = Vec::new();
+    // The Munk moments a file drops: one fraction of the added-mass terms it leaves out.
+    let munk = "added_mass.munk_fraction";
+    if vf.model.vehicle().vehicle().drops_munk_moments()
+        && !vf.model.paths().iter().any(|p| p == munk)
+        && (varies("r") || varies("q"))
+    {
+        out.push(VehicleParamSpec {
+            path: munk.into(),
+            spec: ParamSpec::bounded("f_munk", 0.0, 0.0, 1.0),
+        });
+    }
     for (rate, terms) in [("r", ["Y_r", "N_v"]), ("q", ["Z_q", "M_w"])] {
         if !varies(rate) {
             continue;
@@ -84,7 +100,15 @@ fn vehicle_terms(ctx: &Context) -> Vec<VehicleParamSpec> {
             else {
                 continue;
             };
-            if vf.model.vehicle().nominal(p) == Some(0.0) && !vf.model.paths().contains(&path) {
+            // A derivative of a row whose linear damping fades with speed (REMUS's sway,
+            // `exp(-3 U)`) is scaled by the same factor: at cruise it is not identifiable.
+            let d = vf.model.vehicle().vehicle().damping();
+            let fades = matches!(p, auv_core::vehicle::param::VehicleParam::Linear(i, _)
+                if d.decay_rate_spm() != 0.0 && d.decay_dofs()[i]);
+            if !fades
+                && vf.model.vehicle().nominal(p) == Some(0.0)
+                && !vf.model.paths().contains(&path)
+            {
                 out.push(VehicleParamSpec {
                     path,
                     spec: ParamSpec::free(t, 0.0),
@@ -187,6 +211,34 @@ impl Effect for Coupling {
         ctx.vehicle.map(|_| vehicle_terms(ctx))
     }
 
+    fn describe(&self, ctx: &Context, own: &[(String, f64, f64)]) -> String {
+        let terms = |list: Vec<&(String, f64, f64)>| -> String {
+            list.iter()
+                .map(|(n, v, s)| format!("{n} = {} ({:.1} se)", fmt_num(*v), v.abs() / s))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let (munk, rest): (Vec<_>, Vec<_>) = own.iter().partition(|p| p.0 == "f_munk");
+        let mut parts = Vec::new();
+        if let Some((_, f, _)) = munk.first() {
+            parts.push(format!(
+                "the Munk moments the vehicle file drops act at {:.1}% of their potential-flow \
+                 value (f_munk = {})",
+                100.0 * f,
+                fmt_num(*f)
+            ));
+        }
+        if !rest.is_empty() {
+            let what = if ctx.vehicle.is_some() {
+                "cross-derivatives the file lacks"
+            } else {
+                "coupling terms"
+            };
+            parts.push(format!("{what}: {}", terms(rest)));
+        }
+        parts.join("; ")
+    }
+
     fn starts(&self, ctx: &Context) -> Vec<Vec<f64>> {
         if ctx.vehicle.is_some() {
             return vec![vec![0.0; vehicle_terms(ctx).len()]];
@@ -205,10 +257,7 @@ impl Effect for Coupling {
                 .collect();
             return Signature::new(
                 significant,
-                format!(
-                    "cross-derivatives the vehicle file lacks: {}",
-                    list.join(", ")
-                ),
+                format!("terms the vehicle file lacks: {}", list.join(", ")),
             );
         }
         let Some((signal, _, _)) = plan(ctx.base_model) else {
