@@ -122,10 +122,20 @@ pub fn diagnosis(d: &Diagnosis) -> Option<Figure> {
         })
         .collect();
     let effects = d.report.effects();
+    let unexplained = d
+        .report
+        .symptoms
+        .iter()
+        .any(|s| s.contains("does not explain the data"));
     let title = if effects.is_empty() {
         format!(
-            "auv diagnose: {}, no effect found (the nominal model explains the data)",
-            d.report.model
+            "auv diagnose: {}, no effect found ({})",
+            d.report.model,
+            if unexplained {
+                "and the model does not explain the data"
+            } else {
+                "the nominal model explains the data"
+            }
         )
     } else {
         format!(
