@@ -158,9 +158,9 @@ CASES = [
         "munk",
         # Five percent of the Munk moments the file drops: the straight run is then unstable
         # (sway-yaw eigenvalue +0.34 1/s at 2.2 m/s, in the truth and in auv's vehicle alike),
-        # which the plausibility check notes instead of refusing. Measured: f_munk 0.0532.
+        # which the plausibility check notes instead of refusing. Measured: f_munk 0.0502.
         rt.Hidden(munk=0.05),
-        ("coupling", None, {"f_munk": (0.05, 0.15)}),
+        ("coupling", None, {"f_munk": (0.05, 0.05)}),
         {},
     ),
     (

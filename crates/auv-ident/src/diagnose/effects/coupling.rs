@@ -11,9 +11,10 @@
 //! - a 6-DOF vehicle file: the linear cross-derivatives the file lacks (at zero), `Y_r` and
 //!   `N_v` when the yaw rate varies, `Z_q` and `M_w` when the pitch rate varies, freed in the
 //!   vehicle's own equations (SNAME units, N s or N s/m), except those of a row whose linear
-//!   damping fades with speed (not identifiable at cruise); and, when the file drops the Munk
-//!   moments (`drop_munk_moments`), the share `f_munk` of them that acts (0..1, the
-//!   `added_mass.munk_fraction` of `C_A`). A fitted share may leave the straight run
+//!   damping fades with speed (not identifiable at cruise). When the file drops the Munk
+//!   moments (`drop_munk_moments`), the candidate is instead the share `f_munk` of them that
+//!   acts (0..1, the `added_mass.munk_fraction` of `C_A`), alone: the cross-derivatives are
+//!   nearly collinear with it at cruise speed. A fitted share may leave the straight run
 //!   unstable, as it leaves a real hull: the plausibility check says so in a note instead of
 //!   refusing the fit.
 //!
@@ -88,6 +89,13 @@ fn vehicle_terms(ctx: &Context) -> Vec<VehicleParamSpec> {
             path: munk.into(),
             spec: ParamSpec::bounded("f_munk", 0.0, 0.0, 1.0),
         });
+    }
+    // Then the share alone: the cross-derivatives beside it are nearly collinear with it at
+    // cruise speed (a Munk moment is an `N_v` times `u`). Freed together on REMUS, they
+    // biased the share by +0.0025 (0.0123 for 0.01, 0.0532 for 0.05; alone 0.0104, 0.0502)
+    // and let the candidate mimic a rudder dead time or lag.
+    if !out.is_empty() {
+        return out;
     }
     for (rate, terms) in [("r", ["Y_r", "N_v"]), ("q", ["Z_q", "M_w"])] {
         if !varies(rate) {
