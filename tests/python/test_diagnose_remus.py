@@ -239,3 +239,18 @@ def test_two_effects_in_one_record_are_found_in_turn():
     assert angle_close(by["ocean_current"]["params"]["beta_c"], 30 * DEG, 3 * DEG)
     assert by["control_offset"]["actuator"] == "delta_r"
     assert abs(by["control_offset"]["params"]["delta_r_0"] - 1.0 * DEG) <= 0.15 * DEG
+
+
+def test_the_munk_moments_and_a_rudder_offset_are_found_in_turn():
+    # The Munk share leaves the extended model unstable in a straight run (as the truth is):
+    # the plausibility note must hold in the next round too, or the offset's fit would be
+    # refused as unstable. Measured: f_munk 0.0505, offset 1.01 deg.
+    d = diagnose(rt.Hidden(munk=0.05, offset={"delta_r": 1.0 * DEG}))
+    text = d.to_json(indent=1)
+    assert d.effects == ["coupling", "control_offset"], text
+    by = {f["effect"]: f for f in d.findings}
+    assert abs(by["coupling"]["params"]["f_munk"] - 0.05) <= 0.05 * 0.05, text
+    assert by["control_offset"]["actuator"] == "delta_r"
+    assert abs(by["control_offset"]["params"]["delta_r_0"] - 1.0 * DEG) <= 0.1 * DEG, text
+    plaus = d.extended["plausibility"]
+    assert plaus["passed"] and "Munk moment" in plaus["notes"][0], plaus

@@ -619,8 +619,11 @@ impl<'a, M: OeModel + ?Sized> OeSolver<'a, M> {
             equalities: Vec::new(),
         };
         let names: Vec<String> = (0..n).map(|q| format!("d{q}")).collect();
-        let fit = crate::constrained::constrained_lsq(&h, f.qtr.as_slice(), None, &c, &names)?;
-        Ok((full - fit.cost).clamp(0.0, full))
+        // (Should the QP fail, the free step's prediction: screening stays as it was.)
+        Ok(
+            crate::constrained::constrained_lsq(&h, f.qtr.as_slice(), None, &c, &names)
+                .map_or(full, |fit| (full - fit.cost).clamp(0.0, full)),
+        )
     }
 
     /// One Gauss-Newton iteration. Returns `Some(reason)` when the fit has stopped (and on
@@ -1185,6 +1188,96 @@ pub fn student_t_975(dof: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `x' = -a x + b u`, output `x`; `b` bounded to `[b_lo, b_hi]`.
+    struct FirstOrder {
+        b_lo: f64,
+        b_hi: f64,
+    }
+
+    impl<T: auv_core::Real> crate::model::Equations<T> for FirstOrder {
+        fn rhs(&self, _t: f64, x: &[T], u: &[T], p: &[T], dx: &mut [T]) {
+            dx[0] = -(p[0] * x[0]) + p[1] * u[0];
+        }
+        fn output(&self, x: &[T], _u: &[T], _p: &[T], y: &mut [T]) {
+            y[0] = x[0];
+        }
+    }
+
+    impl OeModel for FirstOrder {
+        fn name(&self) -> String {
+            "first_order".into()
+        }
+        fn states(&self) -> Vec<String> {
+            vec!["x".into()]
+        }
+        fn inputs(&self) -> Vec<String> {
+            vec!["u".into()]
+        }
+        fn outputs(&self) -> Vec<String> {
+            vec!["x".into()]
+        }
+        fn params(&self) -> Vec<ParamSpec> {
+            vec![
+                ParamSpec::free("a", 1.0),
+                ParamSpec::bounded("b", 1.0, self.b_lo, self.b_hi),
+            ]
+        }
+    }
+
+    /// The bounded one-step prediction: data from `a = 1, b = 2` (noise-free, input steps),
+    /// the solver at `a = 1, b = 1`. With `b` free (or its bound beyond the step) it is the
+    /// free step's `|Q^T r|^2`. With `b <= 1` (its start) the box's best step keeps `b` at
+    /// its bound, so the prediction is that of the model with `b` held at 1 and `a` free:
+    /// equal to the one-parameter solver's own `|Q^T r|^2` (to 1e-6 relative, the QP's
+    /// tolerance), and below the free step's.
+    #[test]
+    fn the_one_step_prediction_stays_within_the_bounds() {
+        let t: Vec<f64> = (0..200).map(|k| 0.1 * k as f64).collect();
+        let u: Vec<f64> = t
+            .iter()
+            .map(|&t| if (t / 3.0) as i64 % 2 == 0 { 1.0 } else { -0.5 })
+            .collect();
+        // Exact response of x' = -x + 2 u to the held steps (x(0) = 0).
+        let mut x = vec![0.0; t.len()];
+        for k in 1..t.len() {
+            let dt = t[k] - t[k - 1];
+            let target = 2.0 * u[k - 1];
+            x[k] = target + (x[k - 1] - target) * (-dt).exp();
+        }
+        let e = Experiment::new("steps", t)
+            .unwrap()
+            .with("u", u)
+            .unwrap()
+            .with("x", x)
+            .unwrap();
+        let data = [e];
+        let prediction = |b_lo: f64, b_hi: f64, fixed: Vec<String>| {
+            let m = FirstOrder { b_lo, b_hi };
+            let params = OeParams {
+                fixed,
+                ..OeParams::default()
+            };
+            let s = OeSolver::new(&m, &data, &[1.0, 1.0], params).unwrap();
+            (
+                s.predicted_decrease().unwrap(),
+                s.predicted_decrease_within_bounds().unwrap(),
+            )
+        };
+        let (free, free_b) = prediction(f64::NEG_INFINITY, f64::INFINITY, Vec::new());
+        assert!(free > 0.0);
+        assert_eq!(free, free_b, "no bound: the free step");
+        let (wide, wide_b) = prediction(0.0, 10.0, Vec::new());
+        assert_eq!(
+            (wide, wide_b),
+            (free, free),
+            "a bound beyond the step does not bind"
+        );
+        let (_, bound) = prediction(0.0, 1.0, Vec::new());
+        let (held, _) = prediction(0.0, 1.0, vec!["b".into()]);
+        assert!(bound < 0.9 * free, "{bound} vs {free}");
+        assert!((bound - held).abs() <= 1e-6 * held, "{bound} vs {held}");
+    }
 
     #[test]
     fn student_t_quantiles() {

@@ -321,11 +321,16 @@ pub fn check(
     let (a, b) = linear_parts(model, params, &x, &u);
     let unstable = unstable(&a);
     let mut notes = Vec::new();
+    // The linear part whose steady gains are compared: the fit's, or, when its instability
+    // is the Munk moment's, the fit's with the Munk share at zero (an unstable straight run
+    // has no steady state, and `-A^-1 B` turns its sign with `det A`).
+    let (mut a_gain, mut b_gain) = (a.clone(), b.clone());
     if let Some(r) = reference {
         if unstable.len() > r.unstable
-            && let Some(note) = physical_instability(model, params, &x, &u, r, &unstable)
+            && let Some((note, a0, b0)) = physical_instability(model, params, &x, &u, r, &unstable)
         {
             notes.push(note);
+            (a_gain, b_gain) = (a0, b0);
         } else if unstable.len() > r.unstable {
             problems.push(format!(
                 "unstable where the reference is stable: eigenvalue real part{} {} 1/s",
@@ -349,7 +354,8 @@ pub fn check(
         }
         let states = model.states();
         let inputs = model.inputs();
-        let g = steady_gain(&a, &b).unwrap_or_else(|| DMatrix::zeros(b.nrows(), b.ncols()));
+        let g =
+            steady_gain(&a_gain, &b_gain).unwrap_or_else(|| DMatrix::zeros(b.nrows(), b.ncols()));
         for (input, state, b0) in &r.control {
             let (Some(j), Some(i)) = (
                 inputs.iter().position(|n| n == input),
@@ -382,8 +388,10 @@ pub fn check(
 const PHYSICALLY_DESTABILISING: [&str; 1] = ["f_munk"];
 
 /// When the unstable eigenvalues beyond the reference's all go with the destabilising
-/// parameters back at their start values (the other fitted values kept), the instability is
-/// theirs: a note in words instead of a violation.
+/// parameters back at zero (the value of a file that drops the Munk moments; the other
+/// fitted values kept), the instability is theirs: a note in words instead of a violation,
+/// and the linear part `(A, B)` at zero, whose steady gains are then compared. (Zero, not
+/// the spec's start value, so that the note holds in every later round too.)
 fn physical_instability(
     model: &DynModel,
     params: &[f64],
@@ -391,38 +399,40 @@ fn physical_instability(
     u: &[f64],
     reference: &Reference,
     unstable_now: &[f64],
-) -> Option<String> {
+) -> Option<(String, DMatrix<f64>, DMatrix<f64>)> {
     let specs = model.params();
     let mut back = params.to_vec();
     let mut named = Vec::new();
     for (k, spec) in specs.iter().enumerate() {
-        if PHYSICALLY_DESTABILISING.contains(&spec.name.as_str()) && back[k] != spec.value {
+        if PHYSICALLY_DESTABILISING.contains(&spec.name.as_str()) && back[k] != 0.0 {
             named.push(format!(
                 "{} = {}",
                 spec.name,
                 super::effect::fmt_num(back[k])
             ));
-            back[k] = spec.value;
+            back[k] = 0.0;
         }
     }
     if named.is_empty() {
         return None;
     }
-    let (a, _) = linear_parts(model, &back, x, u);
-    (unstable(&a).len() <= reference.unstable).then(|| {
-        format!(
-            "unstable at the operating point (eigenvalue real part{} {} 1/s) by the Munk \
+    let (a, b) = linear_parts(model, &back, x, u);
+    if unstable(&a).len() > reference.unstable {
+        return None;
+    }
+    let note = format!(
+        "unstable at the operating point (eigenvalue real part{} {} 1/s) by the Munk \
              moment ({}) alone: the directional instability of a hull, which the real \
              vehicle has too, not a fit gone wrong",
-            if unstable_now.len() > 1 { "s" } else { "" },
-            unstable_now
-                .iter()
-                .map(|v| super::effect::fmt_num(*v))
-                .collect::<Vec<_>>()
-                .join(", "),
-            named.join(", ")
-        )
-    })
+        if unstable_now.len() > 1 { "s" } else { "" },
+        unstable_now
+            .iter()
+            .map(|v| super::effect::fmt_num(*v))
+            .collect::<Vec<_>>()
+            .join(", "),
+        named.join(", ")
+    );
+    Some((note, a, b))
 }
 
 #[cfg(test)]
@@ -441,6 +451,68 @@ mod tests {
         assert_eq!(sign_rule("steering", "d_rr"), Some(Sign::NonPositive));
         assert_eq!(sign_rule("steering", "T_delta_r"), Some(Sign::NonNegative));
         assert_eq!(sign_rule("steering", "a22"), None);
+    }
+
+    /// Sway and yaw `v' = -d v + k r + delta_r`, `r' = -f_munk g v - r` with `d = 0.1`,
+    /// `k = 1` (the `u r` term): the Munk share `f_munk` alone makes the straight run unstable
+    /// (det `0.1 + f_munk g k` < 0 for `f_munk g > 0.1`, with `g = -1` here, as on REMUS).
+    struct Munkish;
+
+    impl<T: auv_core::Real> crate::model::Equations<T> for Munkish {
+        fn rhs(&self, _t: f64, x: &[T], u: &[T], p: &[T], dx: &mut [T]) {
+            dx[0] = -(p[0] * x[0]) + x[1] + u[0];
+            dx[1] = p[1] * x[0] - x[1];
+        }
+        fn output(&self, x: &[T], _u: &[T], _p: &[T], y: &mut [T]) {
+            y[0] = x[0];
+            y[1] = x[1];
+        }
+    }
+
+    impl OeModel for Munkish {
+        fn name(&self) -> String {
+            "munkish".into()
+        }
+        fn states(&self) -> Vec<String> {
+            vec!["v".into(), "r".into()]
+        }
+        fn inputs(&self) -> Vec<String> {
+            vec!["delta_r".into()]
+        }
+        fn outputs(&self) -> Vec<String> {
+            vec!["v".into(), "r".into()]
+        }
+        fn params(&self) -> Vec<crate::model::ParamSpec> {
+            vec![
+                crate::model::ParamSpec::free("d", 0.1),
+                crate::model::ParamSpec::bounded("f_munk", 0.0, 0.0, 1.0),
+            ]
+        }
+    }
+
+    /// An instability that goes with `f_munk` at zero passes with a note, the steady gains
+    /// compared at zero (the unstable fit's `dv/ddelta_r` is -2.5 against the reference's
+    /// +10: `det A` changed sign); one that stays (the damping `d` gone negative) is
+    /// refused, `f_munk` or not.
+    #[test]
+    fn the_munk_moments_instability_is_noted_not_refused() {
+        let m: DynModel = std::sync::Arc::new(Munkish);
+        let se = [0.01; 2];
+        let reference = reference(&m, &[0.1, 0.0], &[]);
+        assert_eq!(reference.unstable, 0);
+        // f_munk 0.5: det = 0.1 - 0.5 < 0, eigenvalues (-1.1 +- sqrt(0.81 + 2)) / 2: +0.288.
+        let p = check("remus100", &m, &[0.1, 0.5], &se, &[], Some(&reference));
+        assert!(p.passed, "{p:?}");
+        assert!((p.unstable[0] - 0.288).abs() < 1e-3, "{:?}", p.unstable);
+        assert!(
+            p.notes[0].contains("Munk moment (f_munk = 0.5"),
+            "{:?}",
+            p.notes
+        );
+        // d = -1.5 with f_munk 0.5: still unstable at f_munk = 0 (eigenvalue +1.5).
+        let p = check("remus100", &m, &[-1.5, 0.5], &se, &[], Some(&reference));
+        assert!(!p.passed && p.problems[0].contains("unstable"), "{p:?}");
+        assert!(p.notes.is_empty());
     }
 
     /// Issue 13's extended model from a local dead-time search: `a22 = +5.9` (unstable yaw)
