@@ -321,26 +321,22 @@ pub fn check(
     let (a, b) = linear_parts(model, params, &x, &u);
     let unstable = unstable(&a);
     let mut notes = Vec::new();
-    // The linear part whose steady gains are compared: the fit's, or, when its instability
-    // is the Munk moment's, the fit's with the Munk share at zero (an unstable straight run
-    // has no steady state, and `-A^-1 B` turns its sign with `det A`).
-    let (mut a_gain, mut b_gain) = (a.clone(), b.clone());
+    // The linear part at the Munk share zero when the instability is the Munk moment's: its
+    // steady gains are the ones compared (an unstable straight run has no steady state, and
+    // `-A^-1 B` turns its sign with `det A`).
+    let mut at_zero = None;
     if let Some(r) = reference {
-        if unstable.len() > r.unstable
-            && let Some((note, a0, b0)) = physical_instability(model, params, &x, &u, r, &unstable)
-        {
-            notes.push(note);
-            (a_gain, b_gain) = (a0, b0);
-        } else if unstable.len() > r.unstable {
-            problems.push(format!(
-                "unstable where the reference is stable: eigenvalue real part{} {} 1/s",
-                if unstable.len() > 1 { "s" } else { "" },
-                unstable
-                    .iter()
-                    .map(|v| super::effect::fmt_num(*v))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ));
+        if unstable.len() > r.unstable {
+            match physical_instability(model, params, &x, &u, r, &unstable) {
+                Some((note, a0, b0)) => {
+                    notes.push(note);
+                    at_zero = Some((a0, b0));
+                }
+                None => problems.push(format!(
+                    "unstable where the reference is stable: eigenvalue {}",
+                    real_parts(&unstable)
+                )),
+            }
         }
         let fast = fastest(&a);
         let limit = nyquist(train).max(10.0 * r.fastest);
@@ -354,8 +350,8 @@ pub fn check(
         }
         let states = model.states();
         let inputs = model.inputs();
-        let g =
-            steady_gain(&a_gain, &b_gain).unwrap_or_else(|| DMatrix::zeros(b.nrows(), b.ncols()));
+        let (a_gain, b_gain) = at_zero.as_ref().map_or((&a, &b), |(a0, b0)| (a0, b0));
+        let g = steady_gain(a_gain, b_gain).unwrap_or_else(|| DMatrix::zeros(b.nrows(), b.ncols()));
         for (input, state, b0) in &r.control {
             let (Some(j), Some(i)) = (
                 inputs.iter().position(|n| n == input),
@@ -379,6 +375,18 @@ pub fn check(
         unstable,
         notes,
     }
+}
+
+/// `real part 0.3758 1/s` or `real parts 0.4, 0.1 1/s`.
+fn real_parts(v: &[f64]) -> String {
+    format!(
+        "real part{} {} 1/s",
+        if v.len() > 1 { "s" } else { "" },
+        v.iter()
+            .map(|x| super::effect::fmt_num(*x))
+            .collect::<Vec<_>>()
+            .join(", ")
+    )
 }
 
 /// Parameters whose physics destabilises a vehicle: the Munk moment turns a hull away from
@@ -421,15 +429,9 @@ fn physical_instability(
         return None;
     }
     let note = format!(
-        "unstable at the operating point (eigenvalue real part{} {} 1/s) by the Munk \
-             moment ({}) alone: the directional instability of a hull, which the real \
-             vehicle has too, not a fit gone wrong",
-        if unstable_now.len() > 1 { "s" } else { "" },
-        unstable_now
-            .iter()
-            .map(|v| super::effect::fmt_num(*v))
-            .collect::<Vec<_>>()
-            .join(", "),
+        "unstable at the operating point (eigenvalue {}) by the Munk moment ({}) alone: the \
+         directional instability of a hull, which the real vehicle has too, not a fit gone wrong",
+        real_parts(unstable_now),
         named.join(", ")
     );
     Some((note, a, b))

@@ -97,6 +97,7 @@ fn vehicle_terms(ctx: &Context) -> Vec<VehicleParamSpec> {
     if !out.is_empty() {
         return out;
     }
+    let d = vf.model.vehicle().vehicle().damping();
     for (rate, terms) in [("r", ["Y_r", "N_v"]), ("q", ["Z_q", "M_w"])] {
         if !varies(rate) {
             continue;
@@ -110,7 +111,6 @@ fn vehicle_terms(ctx: &Context) -> Vec<VehicleParamSpec> {
             };
             // A derivative of a row whose linear damping fades with speed (REMUS's sway,
             // `exp(-3 U)`) is scaled by the same factor: at cruise it is not identifiable.
-            let d = vf.model.vehicle().vehicle().damping();
             let fades = matches!(p, auv_core::vehicle::param::VehicleParam::Linear(i, _)
                 if d.decay_rate_spm() != 0.0 && d.decay_dofs()[i]);
             if !fades
@@ -125,6 +125,14 @@ fn vehicle_terms(ctx: &Context) -> Vec<VehicleParamSpec> {
         }
     }
     out
+}
+
+/// `name = value (z se)` for each `(name, value, standard error)`, comma separated.
+fn with_se<'a>(own: impl IntoIterator<Item = &'a (String, f64, f64)>) -> String {
+    own.into_iter()
+        .map(|(n, v, s)| format!("{n} = {} ({:.1} se)", fmt_num(*v), v.abs() / s))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// `(signal column, [(target state, parameter name)], law)`.
@@ -220,12 +228,6 @@ impl Effect for Coupling {
     }
 
     fn describe(&self, ctx: &Context, own: &[(String, f64, f64)]) -> String {
-        let terms = |list: Vec<&(String, f64, f64)>| -> String {
-            list.iter()
-                .map(|(n, v, s)| format!("{n} = {} ({:.1} se)", fmt_num(*v), v.abs() / s))
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
         let (munk, rest): (Vec<_>, Vec<_>) = own.iter().partition(|p| p.0 == "f_munk");
         let mut parts = Vec::new();
         if let Some((_, f, _)) = munk.first() {
@@ -242,7 +244,7 @@ impl Effect for Coupling {
             } else {
                 "coupling terms"
             };
-            parts.push(format!("{what}: {}", terms(rest)));
+            parts.push(format!("{what}: {}", with_se(rest)));
         }
         parts.join("; ")
     }
@@ -258,14 +260,9 @@ impl Effect for Coupling {
     fn signature(&self, ctx: &Context, fit: &CandidateFit) -> Signature {
         if ctx.vehicle.is_some() {
             let significant = fit.own.iter().any(|(_, v, s)| v.abs() > 3.0 * s);
-            let list: Vec<String> = fit
-                .own
-                .iter()
-                .map(|(n, v, s)| format!("{n} = {} ({:.1} se)", fmt_num(*v), v.abs() / s))
-                .collect();
             return Signature::new(
                 significant,
-                format!("terms the vehicle file lacks: {}", list.join(", ")),
+                format!("terms the vehicle file lacks: {}", with_se(fit.own)),
             );
         }
         let Some((signal, _, _)) = plan(ctx.base_model) else {
@@ -273,11 +270,6 @@ impl Effect for Coupling {
         };
         let (std, noise) = signal_stats(ctx, signal);
         let significant = fit.own.iter().any(|(_, v, s)| v.abs() > 3.0 * s);
-        let list: Vec<String> = fit
-            .own
-            .iter()
-            .map(|(n, v, s)| format!("{n} = {} ({:.1} se)", fmt_num(*v), v.abs() / s))
-            .collect();
         Signature::new(
             std > 3.0 * noise && significant,
             format!(
@@ -287,7 +279,7 @@ impl Effect for Coupling {
                 } else {
                     f64::INFINITY
                 },
-                list.join(", ")
+                with_se(fit.own)
             ),
         )
     }
