@@ -913,7 +913,16 @@ fn confounded_with(
         .collect();
     rivals.sort_by(|a, b| b.1.cost_reduction.total_cmp(&a.1.cost_reduction));
     let threshold = settings.thresholds.max_delta_bic;
+    let ln_m = (f.stage.fit.n_residuals as f64).ln();
     for (o, g) in rivals {
+        // The joint model holds the best one (the rival at its null value), so its training
+        // cost is at most the best's, and its BIC at most the best's plus the rival's
+        // parameters' penalty: when that is already significantly below the rival's own BIC,
+        // the best adds to the rival whatever the joint fit gives, and it is not run. (A
+        // stern-plane lag against a dead time of three-quarters its decrease: 1.0 s of 5.0 saved.)
+        if f.delta_bic + g.own.len() as f64 * ln_m - g.delta_bic <= threshold {
+            continue;
+        }
         let effect = effects.iter().find(|e| e.name() == o.effect)?;
         let residuals = train_residuals(&f.stage, &settings.oe.step_control).ok()?;
         let accepted = f.stage.chain.labels();
