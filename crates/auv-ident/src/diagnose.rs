@@ -915,12 +915,7 @@ fn confounded_with(
     let threshold = settings.thresholds.max_delta_bic;
     let ln_m = (f.stage.fit.n_residuals as f64).ln();
     for (o, g) in rivals {
-        // The joint model holds the best one (the rival at its null value), so its training
-        // cost is at most the best's, and its BIC at most the best's plus the rival's
-        // parameters' penalty: when that is already significantly below the rival's own BIC,
-        // the best adds to the rival whatever the joint fit gives, and it is not run. (A
-        // stern-plane lag against a dead time of three-quarters its decrease: 1.0 s of 5.0 saved.)
-        if f.delta_bic + g.own.len() as f64 * ln_m - g.delta_bic <= threshold {
+        if best_adds_without_a_fit(f.delta_bic, g.delta_bic, g.own.len(), ln_m, threshold) {
             continue;
         }
         let effect = effects.iter().find(|e| e.name() == o.effect)?;
@@ -959,6 +954,24 @@ fn confounded_with(
     None
 }
 
+/// True when the best effect (training BIC change `best_delta_bic` against the common stage)
+/// adds significantly to a rival (`rival_delta_bic`, `rival_params` own parameters) whatever
+/// their joint fit gives: the joint model holds the best one (the rival at its null value), so
+/// its training cost is at most the best's and its BIC at most the best's plus the rival's
+/// parameters' penalty `rival_params ln m`; when that bound is already `threshold` below the
+/// rival's own BIC, the joint fit is not needed to tell the two apart. (A stern-plane lag
+/// against a dead time with three-quarters of its decrease: the joint fit, a profile search
+/// over the dead time, was 1.0 s of the record's 5.0 s.)
+fn best_adds_without_a_fit(
+    best_delta_bic: f64,
+    rival_delta_bic: f64,
+    rival_params: usize,
+    ln_m: f64,
+    threshold: f64,
+) -> bool {
+    best_delta_bic + rival_params as f64 * ln_m - rival_delta_bic <= threshold
+}
+
 /// The symptoms of a stage's simulation of its held-out data.
 pub fn stage_symptoms(stage: &Stage) -> Vec<ChannelSymptoms> {
     let model = stage.chain.model();
@@ -970,4 +983,37 @@ pub fn stage_symptoms(stage: &Stage) -> Vec<ChannelSymptoms> {
         .map(|s| (0..outputs.len()).map(|c| s.output(c)).collect())
         .collect();
     symptoms::channel_symptoms(&outputs, &model.inputs(), &stage.valid, &sims)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_rival_far_behind_the_best_is_told_apart_without_the_joint_fit() {
+        // The REMUS stern-plane lag record's round 1: the lag's training BIC change -7735.1,
+        // the stern-plane dead time's -5340.5 (one parameter), about 3,800 residuals.
+        let ln_m = 3800f64.ln();
+        assert!(best_adds_without_a_fit(-7735.1, -5340.5, 1, ln_m, -10.0));
+        // A rudder offset and a static sway force in steering: nearly the same BIC, so only
+        // the joint fit can say whether they are confounded.
+        assert!(!best_adds_without_a_fit(-500.0, -498.0, 1, ln_m, -10.0));
+        // The bound is the best's BIC plus the rival's penalty: a gap of 10 + 2 ln m with a
+        // two-parameter rival is exactly the threshold; a hair less is not enough.
+        let gap = 10.0 + 2.0 * ln_m;
+        assert!(best_adds_without_a_fit(
+            -600.0 - gap,
+            -600.0,
+            2,
+            ln_m,
+            -10.0
+        ));
+        assert!(!best_adds_without_a_fit(
+            -600.0 - gap + 1e-6,
+            -600.0,
+            2,
+            ln_m,
+            -10.0
+        ));
+    }
 }
