@@ -373,16 +373,16 @@ fn an_offset_the_data_cannot_tell_from_a_sway_force_is_reported_as_confounded() 
 ///
 /// Measured (seeds 1000-1039; the reported intervals are the larger of the search's and the
 /// sandwich covariance's): the offset's `delta_r_0` 39/40 and its coefficients 39-40/40;
-/// the current's `V_c`, `beta_c` 38/40, `a11`, `a12`, `b1`, `b2` 36-37/40, `a21`, `a22` 35/40
-/// (two records missed: in one the command-timing fit on the nominal model took up the
-/// current with a mode at 51 1/s, in the other the HUGIN start, the sign reference of an
-/// implausible nominal fit, has the sway gain reversed); the dead time's `tau_d_delta_r`
-/// 38/40 (its profile interval), the yaw equation's `a21`, `a22`, `b2` 36-37/40, but the sway
-/// equation's `a11`, `a12`, `b1` only 33-34/40: with a dead time their errors are 1.45 times
-/// their standard errors (not a slope along the delay's valley, not coloured residuals).
-/// Asserted: at least 36 of 40 (issue 13's 90 %), but for these known limits
-/// (docs/diagnosis.md): the current's `a21`, `a22` at least 35, the dead time's sway
-/// coefficients at least 32.
+/// the current's `V_c`, `beta_c` 39/40, its coefficients 36-38/40 (35/40 for `a21`, `a22`
+/// while the steady sway gain's sign was compared with the nominal's: seed 1031's nominal
+/// fit was refused against its HUGIN start for it, and the current's right fit with it); the
+/// dead time's `tau_d_delta_r` 38/40 (its profile interval), the yaw equation's `a21`, `a22`,
+/// `b2` 36-37/40, but the sway equation's `a11`, `a12`, `b1` only 33-34/40. Over seeds
+/// 1040-1119 those three are covered in 74-75 of 80 (z-scores of spread 0.97-1.03; 1.33-1.45
+/// over these 40, whose scores at the truth have a spread of 1.03-1.05 and whose seed 1027, 3.4
+/// standard errors off, has a bootstrap spread of 0.0100 against the reported 0.0106): these
+/// 40 records' noise, not too narrow an interval. Asserted: at least 36 of 40 (issue 13's
+/// 90 %), the dead time's sway coefficients at least 32 (docs/diagnosis.md).
 #[test]
 fn intervals_cover_the_truth() {
     type Make = fn() -> (Hidden, Vec<(&'static str, f64)>);
@@ -458,7 +458,6 @@ fn intervals_cover_the_truth() {
             eprintln!("{effect:<16} {n:<14} coverage {frac:.3}");
             let least = match (effect, *n) {
                 ("actuator_delay", "a11" | "a12" | "b1") => 32,
-                ("ocean_current", "a21" | "a22") => 35,
                 _ => 36,
             };
             if *c < least {

@@ -13,9 +13,15 @@
 //!    count as neither. An extended model with more unstable eigenvalues than its reference
 //!    is a violation.
 //! 3. **Controls keep their signs**: each dominant entry of the steady-state gain
-//!    `G = -A^-1 B` (at least a fifth of the largest of its input's column, on the velocity
-//!    states; the pure integrators left out of `A`) has the sign of the reference's. A rudder
-//!    that turns the vehicle the other way is a fit gone wrong. The steady gain, not the
+//!    `G = -A^-1 B` (at least a fifth of the largest of its input's column, on the surge
+//!    speed and the rotation rates; the pure integrators left out of `A`) has the sign of the
+//!    reference's. A rudder that turns the vehicle the other way is a fit gone wrong. The
+//!    steady sway and heave velocities are not compared: a vehicle's drift in a steady turn
+//!    (or dive) is measured at its origin and takes either sign with the origin's place along
+//!    the hull, and a nominal model that misses an effect gets it wrong with confidence (a
+//!    steering record with a 0.15 m/s current: `dv/ddelta_r` -2.25 in the nominal fit and
+//!    -2.29 in the HUGIN start, +1.74 in the truth and in the current's fit, which was
+//!    refused). The steady gain, not the
 //!    instantaneous `B`: a nominal fit of data with a long dead time has its `B` reversed
 //!    (it mimics the delay by an initial response the wrong way) while its steady turn is
 //!    right, and the extended model with the dead time must not be refused for correcting
@@ -247,7 +253,11 @@ fn steady_gain(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Option<DMatrix<f64>> {
     out.iter().all(|v| v.is_finite()).then_some(out)
 }
 
-/// The dominant control gains of `g` (per actuator input, on velocity states).
+/// The velocities whose steady response to a control has a sign physics fixes: the surge
+/// speed and the rotation rates (not the sway and heave drift; see the module documentation).
+const SIGNED_RESPONSES: [&str; 4] = ["u", "p", "q", "r"];
+
+/// The dominant control gains of `g` (per actuator input, on [`SIGNED_RESPONSES`]).
 fn dominant_control(model: &dyn OeModel, b: &DMatrix<f64>) -> Vec<(String, String, f64)> {
     let states = model.states();
     let inputs = model.inputs();
@@ -257,7 +267,7 @@ fn dominant_control(model: &dyn OeModel, b: &DMatrix<f64>) -> Vec<(String, Strin
             continue;
         }
         let rows: Vec<usize> = (0..states.len())
-            .filter(|&i| VELOCITIES.contains(&states[i].as_str()))
+            .filter(|&i| SIGNED_RESPONSES.contains(&states[i].as_str()))
             .collect();
         let big = rows.iter().map(|&i| b[(i, j)].abs()).fold(0.0, f64::max);
         if !(big > 0.0) {
@@ -515,6 +525,48 @@ mod tests {
         let p = check("remus100", &m, &[-1.5, 0.5], &se, &[], Some(&reference));
         assert!(!p.passed && p.problems[0].contains("unstable"), "{p:?}");
         assert!(p.notes.is_empty());
+    }
+
+    /// The steady sway drift's sign is not compared (a nominal fit that misses a current gets
+    /// it wrong), the turn's is.
+    #[test]
+    fn the_sway_drift_may_take_either_sign() {
+        use crate::models::CoreModel;
+        let m: DynModel = std::sync::Arc::new(CoreModel::new(
+            crate::test_models::reference_steering(),
+            "steering",
+            &["v", "r", "psi"],
+            &["delta_r"],
+        ));
+        // A nominal fit of steering data with an unmodelled 0.15 m/s current (seed 1073 of
+        // tests/diagnose_extended.rs): its sway equation nearly singular, and the current's
+        // fit, the truth's coefficients.
+        let nominal = [
+            -0.0018165,
+            0.886015,
+            -0.00036623,
+            -0.632741,
+            1.045726,
+            -0.750544,
+        ];
+        let truth = [-0.9, -1.1, -0.25, -1.2, 0.25, -1.0];
+        let gain = |p: &[f64]| {
+            let (a, b) = linear_parts(&m, p, &[0.0; 3], &[0.0]);
+            steady_gain(&a, &b).unwrap()
+        };
+        let (gn, gt) = (gain(&nominal), gain(&truth));
+        // dv/ddelta_r: -2.25 against +1.74 (truth: -A^-1 B = (1.739, -1.196)); dr/ddelta_r:
+        // -1.18 against -1.196, the same turn.
+        assert!((gt[(0, 0)] - 1.739).abs() < 1e-3 && (gt[(1, 0)] + 1.196).abs() < 1e-3);
+        assert!((gn[(0, 0)] + 2.25).abs() < 0.05 && gn[(1, 0)] < 0.0, "{gn}");
+        let reference = reference(&m, &nominal, &[]);
+        assert!(
+            reference.control.iter().all(|(_, s, _)| s == "r"),
+            "{:?}",
+            reference.control
+        );
+        let p = check("steering", &m, &truth, &[0.01; 6], &[], Some(&reference));
+        assert!(p.passed, "{p:?}");
     }
 
     /// Issue 13's extended model from a local dead-time search: `a22 = +5.9` (unstable yaw)
