@@ -15,17 +15,17 @@
 //! 3. **Controls keep their signs**: each dominant entry of the steady-state gain
 //!    `G = -A^-1 B` (at least a fifth of the largest of its input's column, on the surge
 //!    speed and the rotation rates; the pure integrators left out of `A`) has the sign of the
-//!    reference's. A rudder that turns the vehicle the other way is a fit gone wrong. The
-//!    steady sway and heave velocities are not compared: a vehicle's drift in a steady turn
-//!    (or dive) is measured at its origin and takes either sign with the origin's place along
-//!    the hull, and a nominal model that misses an effect gets it wrong with confidence (a
-//!    steering record with a 0.15 m/s current: `dv/ddelta_r` -2.25 in the nominal fit and
-//!    -2.29 in the HUGIN start, +1.74 in the truth and in the current's fit, which was
-//!    refused). The steady gain, not the
-//!    instantaneous `B`: a nominal fit of data with a long dead time has its `B` reversed
-//!    (it mimics the delay by an initial response the wrong way) while its steady turn is
-//!    right, and the extended model with the dead time must not be refused for correcting
-//!    `B`.
+//!    reference's. A rudder that turns the vehicle the other way is a fit gone wrong.
+//!
+//!    The steady gain, not the instantaneous `B`: a nominal fit of data with a long dead time
+//!    has its `B` reversed (it mimics the delay by an initial response the wrong way) while
+//!    its steady turn is right, and the extended model with the dead time must not be refused
+//!    for correcting `B`. Not the steady sway and heave velocities: a vehicle's drift in a
+//!    steady turn (or dive) is measured at its origin and takes either sign with the origin's
+//!    place along the hull, and a nominal model that misses an effect gets it wrong with
+//!    confidence (a steering record with a 0.15 m/s current: `dv/ddelta_r` -2.25 in the
+//!    nominal fit and -2.29 in the HUGIN start, +1.74 in the truth and in the current's fit,
+//!    which was refused for it).
 //!
 //! 4. **No mode faster than the data resolves**: an eigenvalue of `A` with a modulus above the
 //!    Nyquist angular frequency `pi / dt` (median sample interval `dt`) and more than ten
@@ -561,7 +561,7 @@ mod tests {
         assert!((gn[(0, 0)] + 2.25).abs() < 0.05 && gn[(1, 0)] < 0.0, "{gn}");
         let reference = reference(&m, &nominal, &[]);
         assert!(
-            reference.control.iter().all(|(_, s, _)| s == "r"),
+            !reference.control.is_empty() && reference.control.iter().all(|(_, s, _)| s == "r"),
             "{:?}",
             reference.control
         );
