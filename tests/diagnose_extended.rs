@@ -385,6 +385,51 @@ fn an_offset_the_data_cannot_tell_from_a_sway_force_is_reported_as_confounded() 
 /// 90 %), the dead time's sway coefficients at least 32 (docs/diagnosis.md).
 #[test]
 fn intervals_cover_the_truth() {
+    let seeds = 1000..1040;
+    let mut failures = Vec::new();
+    for (effect, counts) in coverage(seeds.clone(), None) {
+        for (n, c) in counts {
+            let frac = c as f64 / (seeds.end - seeds.start) as f64;
+            eprintln!("{effect:<16} {n:<14} coverage {frac:.3}");
+            let least = match (effect, n) {
+                ("actuator_delay", "a11" | "a12" | "b1") => 32,
+                _ => 36,
+            };
+            if c < least {
+                failures.push(format!("{effect} {n}: {frac:.3}"));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "coverage below 36 of 40: {failures:?}");
+}
+
+/// The coverage over other seeds (docs/diagnosis.md quotes seeds 1040-1119). Run with
+/// `AUV_SEEDS=1040..1120 AUV_EFFECT=actuator_delay cargo test --release --workspace --test
+/// diagnosis coverage_over_other_seeds -- --ignored --nocapture` (about a second per record).
+#[test]
+#[ignore = "exploration: coverage counts over AUV_SEEDS (a..b) for AUV_EFFECT (all three if unset)"]
+fn coverage_over_other_seeds() {
+    let range = std::env::var("AUV_SEEDS").unwrap_or_else(|_| "1040..1120".into());
+    let (a, b) = range.split_once("..").expect("AUV_SEEDS as a..b");
+    let seeds = a.parse::<u64>().expect("seed")..b.parse::<u64>().expect("seed");
+    let only = std::env::var("AUV_EFFECT").ok();
+    for (effect, counts) in coverage(seeds.clone(), only.as_deref()) {
+        for (n, c) in counts {
+            eprintln!(
+                "{effect:<16} {n:<14} covered in {c} of {}",
+                seeds.end - seeds.start
+            );
+        }
+    }
+}
+
+/// For each of the coverage test's effects (or `only`), the number of records of `seeds` whose
+/// 95 % intervals of the effect's parameters and of `a11 ... b2` hold the truth. A record
+/// whose effect is not named covers nothing.
+fn coverage(
+    seeds: std::ops::Range<u64>,
+    only: Option<&str>,
+) -> Vec<(&'static str, Vec<(&'static str, usize)>)> {
     type Make = fn() -> (Hidden, Vec<(&'static str, f64)>);
     let cases: [(&str, Make); 3] = [
         ("control_offset", || {
@@ -415,9 +460,11 @@ fn intervals_cover_the_truth() {
             )
         }),
     ];
-    let seeds = 40;
-    let mut failures = Vec::new();
+    let mut out = Vec::new();
     for (effect, make) in cases {
+        if only.is_some_and(|o| o != effect) {
+            continue;
+        }
         let (hidden, own) = make();
         let truth = Truth::issue13(hidden);
         let s = &truth.steering;
@@ -436,8 +483,8 @@ fn intervals_cover_the_truth() {
             max_findings: 1,
             ..opts()
         };
-        for seed in 0..seeds {
-            let d = run_with(&truth, 1000 + seed, &o);
+        for seed in seeds.clone() {
+            let d = run_with(&truth, seed, &o);
             let Some(f) = d.report.findings.first() else {
                 continue;
             };
@@ -453,17 +500,7 @@ fn intervals_cover_the_truth() {
                 }
             }
         }
-        for (k, ((n, _), c)) in params.iter().zip(&covered).enumerate() {
-            let frac = *c as f64 / seeds as f64;
-            eprintln!("{effect:<16} {n:<14} coverage {frac:.3}");
-            let least = match (effect, *n) {
-                ("actuator_delay", "a11" | "a12" | "b1") => 32,
-                _ => 36,
-            };
-            if *c < least {
-                failures.push(format!("{effect} {n}: {frac:.3} (k = {k})"));
-            }
-        }
+        out.push((effect, params.iter().map(|p| p.0).zip(covered).collect()));
     }
-    assert!(failures.is_empty(), "coverage below 36 of 40: {failures:?}");
+    out
 }
