@@ -527,17 +527,21 @@ mod tests {
         assert!(p.notes.is_empty());
     }
 
-    /// The steady sway drift's sign is not compared (a nominal fit that misses a current gets
-    /// it wrong), the turn's is.
-    #[test]
-    fn the_sway_drift_may_take_either_sign() {
-        use crate::models::CoreModel;
-        let m: DynModel = std::sync::Arc::new(CoreModel::new(
+    /// The lumped steering model (states `v r psi`, input `delta_r`) of the tests.
+    fn steering() -> DynModel {
+        std::sync::Arc::new(crate::models::CoreModel::new(
             crate::test_models::reference_steering(),
             "steering",
             &["v", "r", "psi"],
             &["delta_r"],
-        ));
+        ))
+    }
+
+    /// The steady sway drift's sign is not compared (a nominal fit that misses a current gets
+    /// it wrong), the turn's is.
+    #[test]
+    fn the_sway_drift_may_take_either_sign() {
+        let m = steering();
         // A nominal fit of steering data with an unmodelled 0.15 m/s current (seed 1073 of
         // tests/diagnose_extended.rs): its sway equation nearly singular, and the current's
         // fit, the truth's coefficients.
@@ -573,13 +577,7 @@ mod tests {
     /// and `b2 = +0.83` (the rudder reversed) against the nominal's -1.2 and -1.0.
     #[test]
     fn an_unstable_yaw_and_a_reversed_rudder_are_refused() {
-        use crate::models::CoreModel;
-        let m: DynModel = std::sync::Arc::new(CoreModel::new(
-            crate::test_models::reference_steering(),
-            "steering",
-            &["v", "r", "psi"],
-            &["delta_r"],
-        ));
+        let m = steering();
         let good = [-0.9, -1.1, -0.25, -1.2, 0.25, -1.0];
         let se = [0.01; 6];
         let reference = reference(&m, &good, &[]);
