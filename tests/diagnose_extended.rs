@@ -504,3 +504,88 @@ fn coverage(
     }
     out
 }
+
+#[test]
+#[ignore = "probe"]
+fn probe_valley() {
+    use auv_ident::model::OeModel;
+    use auv_ident::oe::{self, OeParams, Weights};
+    let seeds: Vec<u64> = std::env::var("AUV_SEEDS")
+        .unwrap_or_else(|_| "1014".into())
+        .split(',')
+        .map(|s| s.parse().unwrap())
+        .collect();
+    let truth = Truth::issue13(Hidden {
+        current: Some((0.15, 0.7)),
+        ..Default::default()
+    });
+    let s = &truth.steering;
+    let tv = [
+        ("V_c", 0.15),
+        ("beta_c", 0.7),
+        ("a11", s.a11),
+        ("a12", s.a12),
+        ("a21", s.a21),
+        ("a22", s.a22),
+        ("b1", s.b1),
+        ("b2", s.b2),
+    ];
+    let o = DiagnoseOptions {
+        effects: vec![effect_by_name("ocean_current").unwrap()],
+        max_findings: 1,
+        ..opts()
+    };
+    for seed in seeds {
+        let d = run_with(&truth, seed, &o);
+        let st = &d.extended;
+        let model = st.chain.model();
+        let names: Vec<String> = model.params().iter().map(|p| p.name.clone()).collect();
+        eprintln!("seed {seed} findings {:?}", d.report.findings.iter().map(|f| f.effect.clone()).collect::<Vec<_>>());
+        eprintln!("  names {names:?}");
+        eprintln!("  fit   {:?}", st.fit.params.iter().map(|v| format!("{v:.3}")).collect::<Vec<_>>());
+        eprintln!("  se    {:?}", st.fit.std_errors.iter().map(|v| format!("{v:.3}")).collect::<Vec<_>>());
+        eprintln!("  cost {:.2} plaus {:?}", st.fit.cost, st.plausibility.problems);
+        eprintln!("  nominal {:?} cost {:.2} plaus {:?}", d.nominal.fit.params.iter().map(|v| format!("{v:.3}")).collect::<Vec<_>>(), d.nominal.fit.cost, d.nominal.plausibility.problems);
+        let mut start = st.fit.params.clone();
+        for (n, v) in tv {
+            if let Some(j) = names.iter().position(|m| m == n) {
+                start[j] = v;
+            }
+        }
+        let mut p = OeParams::default();
+        p.weights = Weights::NoiseStd(d.noise.clone());
+        p.reweight = false;
+        p.fixed = st.chain.fixed();
+        let at_truth = oe::fit(&**model, &st.train, &start, OeParams { max_iterations: 0, ..p.clone() });
+        if let Ok(f) = &at_truth {
+            eprintln!("  cost at truth (x0 only) {:.2}", f.cost);
+        }
+        // Continuation: the effect's parameters held at the fit's values, the coefficients
+        // from the nominal fit, then all free.
+        let mut cs = st.fit.params.clone();
+        for (j, sp) in model.params().iter().enumerate() {
+            if !["V_c", "beta_c"].contains(&sp.name.as_str()) {
+                cs[j] = sp.value;
+            }
+        }
+        eprintln!("  defaults {:?}", cs);
+        let mut held = p.clone();
+        held.fixed.extend(["V_c".to_string(), "beta_c".to_string()]);
+        match oe::fit(&**model, &st.train, &cs, held) {
+            Ok(f1) => {
+                eprintln!("  held {:?} cost {:.2}", f1.params.iter().map(|v| format!("{v:.3}")).collect::<Vec<_>>(), f1.cost);
+                if let Ok(f2) = oe::fit(&**model, &st.train, &f1.params, p.clone()) {
+                    eprintln!("  then free {:?} cost {:.2}", f2.params.iter().map(|v| format!("{v:.3}")).collect::<Vec<_>>(), f2.cost);
+                }
+            }
+            Err(e) => eprintln!("  held: {e}"),
+        }
+        match oe::fit(&**model, &st.train, &start, p) {
+            Ok(f) => {
+                eprintln!("  from truth {:?} cost {:.2}", f.params.iter().map(|v| format!("{v:.3}")).collect::<Vec<_>>(), f.cost);
+                eprintln!("  se         {:?}", f.std_errors.iter().map(|v| format!("{v:.3}")).collect::<Vec<_>>());
+            }
+            Err(e) => eprintln!("  from truth: {e}"),
+        }
+    }
+}

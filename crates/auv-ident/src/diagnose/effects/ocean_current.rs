@@ -303,6 +303,47 @@ impl Effect for OceanCurrent {
         vec![vec![best.0.max(0.02), best.1]]
     }
 
+    /// The current's start with the model's coefficients by equation error on the data with
+    /// that current taken out of the velocities (the relative velocities the equations act
+    /// on). The current model's coefficients, fitted to over-ground velocities, can lie in a
+    /// valley that the extended fit does not leave: steering records with a 0.15 m/s
+    /// current gave `a11 = -77, a12 = -100, a21 = 56, a22 = 75` (truth -0.9, -1.1, -0.25,
+    /// -1.2) at twenty times the truth's training cost, from the current model's fit as from
+    /// the HUGIN start, even with the current held at its start. Not for a vehicle file (its
+    /// current acts in its equations), nor where equation error does not apply.
+    fn full_start(&self, ctx: &Context) -> Option<Vec<f64>> {
+        if ctx.vehicle.is_some() {
+            return None;
+        }
+        let current = self.starts(ctx).pop()?;
+        let (vc, beta) = (current[0], current[1]);
+        let mut relative = Vec::with_capacity(ctx.train.len());
+        for e in ctx.train {
+            let psi = e.channel("psi")?;
+            let mut r = e.clone();
+            for (name, sine) in [("v", true), ("u", false)] {
+                if let Some(x) = e.channel(name) {
+                    let w = x
+                        .iter()
+                        .zip(psi)
+                        .map(|(x, p)| x - vc * if sine { (beta - p).sin() } else { (beta - p).cos() })
+                        .collect();
+                    r.insert(name, w).ok()?;
+                }
+            }
+            relative.push(r);
+        }
+        let ee = crate::equation_error::equation_error(
+            &**ctx.model,
+            &relative,
+            &crate::equation_error::EeParams::default(),
+        )
+        .ok()?;
+        let mut start = ee.params;
+        start.extend([vc, beta]);
+        start.iter().all(|v| v.is_finite()).then_some(start)
+    }
+
     fn signature(&self, ctx: &Context, fit: &CandidateFit) -> Signature {
         let channels = velocity_channels(&**ctx.model);
         let outputs = ctx.model.outputs();
