@@ -546,6 +546,52 @@ fn probe_valley() {
         eprintln!("  se    {:?}", st.fit.std_errors.iter().map(|v| format!("{v:.3}")).collect::<Vec<_>>());
         eprintln!("  cost {:.2} plaus {:?}", st.fit.cost, st.plausibility.problems);
         eprintln!("  nominal {:?} cost {:.2} plaus {:?}", d.nominal.fit.params.iter().map(|v| format!("{v:.3}")).collect::<Vec<_>>(), d.nominal.fit.cost, d.nominal.plausibility.problems);
+        for r in &d.rounds {
+            for c in &r.candidates {
+                match &c.outcome {
+                    auv_ident::diagnose::Outcome::Fitted(f) => eprintln!(
+                        "  cand {} own {:?} gain {:?} dBIC {:.1} cost_red {:.3} failed {:?} params {:?}",
+                        c.effect, f.own, f.gain, f.delta_bic, f.cost_reduction, f.failed,
+                        f.stage.fit.params.iter().map(|v| format!("{v:.3}")).collect::<Vec<_>>()
+                    ),
+                    auv_ident::diagnose::Outcome::Failed(e) => eprintln!("  cand {} failed {e}", c.effect),
+                    auv_ident::diagnose::Outcome::NotApplicable(e) => eprintln!("  cand {} n/a {e}", c.effect),
+                    auv_ident::diagnose::Outcome::Screened(e) => eprintln!("  cand {} screened {e}", c.effect),
+                }
+            }
+        }
+        eprintln!("  nominal names {:?}", d.nominal.fit.param_names);
+        {
+            let res = auv_ident::diagnose::search::train_residuals(&d.nominal, &auv_core::integrate::StepControl::default()).unwrap();
+            let ctx = d.nominal.context("steering", &res, &[]);
+            let eff = effect_by_name("ocean_current").unwrap();
+            eprintln!("  starts {:?}", eff.starts(&ctx));
+            eprintln!("  full_start {:?}", eff.full_start(&ctx));
+            let (vc, beta) = (0.15, 0.7);
+            let rel: Vec<_> = d.nominal.train.iter().map(|e| {
+                let psi = e.channel("psi").unwrap().to_vec();
+                let v: Vec<f64> = e.channel("v").unwrap().iter().zip(&psi).map(|(x, p)| x - vc * (beta - p).sin()).collect();
+                e.clone().with("v", v).unwrap()
+            }).collect();
+            let h = auv_ident::hugin::hugin_start(&rel, &["v", "r"], "delta_r", &Default::default()).unwrap();
+            eprintln!("  hugin on relative {:?}", h.steering_params());
+            let kept: Vec<_> = rel.iter().map(|e| {
+                let v = e.channel("v").unwrap();
+                let idx: Vec<usize> = (0..e.len()).filter(|&k| v[k].is_finite()).collect();
+                let mut x = auv_ident::data::Experiment::new(e.name.clone(), idx.iter().map(|&k| e.t()[k]).collect()).unwrap();
+                for n in e.channel_names() {
+                    let c = e.channel(n).unwrap();
+                    x.insert(n, idx.iter().map(|&k| c[k]).collect()).unwrap();
+                }
+                x
+            }).collect();
+            let h = auv_ident::hugin::hugin_start(&kept, &["v", "r"], "delta_r", &Default::default()).unwrap();
+            eprintln!("  hugin on kept rows {:?}", h.steering_params());
+            let ee = auv_ident::equation_error::equation_error(&**d.nominal.chain.model(), &kept, &Default::default()).unwrap();
+            eprintln!("  ee on kept rows {:?}", ee.params);
+            let e = &d.nominal.train[0];
+            eprintln!("  train len {} nan v {}", e.len(), e.channel("v").unwrap().iter().filter(|x| !x.is_finite()).count());
+        }
         let mut start = st.fit.params.clone();
         for (n, v) in tv {
             if let Some(j) = names.iter().position(|m| m == n) {

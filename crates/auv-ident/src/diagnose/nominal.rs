@@ -211,3 +211,56 @@ pub fn affine_start(model: &DynModel, train: &[Experiment]) -> Option<Vec<f64>> 
     let p = fit.params[..n].to_vec();
     p.iter().all(|v| v.is_finite()).then_some(p)
 }
+
+/// A data-based start for the coefficients of `model` (of the diagnosis of `base`) on
+/// `train`, by the nominal fit's own method: HUGIN for `steering` (its six coefficients),
+/// else equation error of `model`. Rows whose velocity outputs are missing (the samples a
+/// command timing or a dead time inserts at its switches) are left out: they break the
+/// derivatives and the HUGIN grid. `(name, value)` of the parameters the method estimates;
+/// `None` where neither applies.
+pub fn data_start(model: &DynModel, base: &str, train: &[Experiment]) -> Option<Vec<(String, f64)>> {
+    let outputs = model.outputs();
+    let measured: Vec<&str> = outputs
+        .iter()
+        .map(String::as_str)
+        .filter(|o| super::wrap::VELOCITIES.contains(o))
+        .collect();
+    let kept: Vec<Experiment> = train
+        .iter()
+        .map(|e| {
+            let rows: Vec<usize> = (0..e.len())
+                .filter(|&k| {
+                    measured
+                        .iter()
+                        .all(|c| e.channel(c).is_none_or(|x| x[k].is_finite()))
+                })
+                .collect();
+            let mut x = Experiment::new(e.name.clone(), rows.iter().map(|&k| e.t()[k]).collect())?;
+            for c in e.channels() {
+                x.insert(c.name.clone(), rows.iter().map(|&k| c.values[k]).collect())?;
+            }
+            Ok(x)
+        })
+        .collect::<Result<_>>()
+        .ok()?;
+    let finite = |p: &[f64]| p.iter().all(|v| v.is_finite());
+    if base == "steering" {
+        let h = hugin_start(&kept, &["v", "r"], "delta_r", &HuginParams::default())
+            .and_then(|h| h.steering_params());
+        if let Ok(p) = h
+            && finite(&p)
+        {
+            let names = ["a11", "a12", "a21", "a22", "b1", "b2"];
+            return Some(names.iter().map(|n| n.to_string()).zip(p).collect());
+        }
+    }
+    let ee = equation_error(&**model, &kept, &EeParams::default()).ok()?;
+    let names = model.params().into_iter().map(|s| s.name);
+    let p: Vec<(String, f64)> = names
+        .zip(ee.params)
+        .zip(ee.std_errors)
+        .filter(|(_, se)| se.is_finite())
+        .map(|(p, _)| p)
+        .collect();
+    (!p.is_empty() && p.iter().all(|(_, v)| v.is_finite())).then_some(p)
+}

@@ -31,6 +31,7 @@
 use crate::diagnose::effect::{
     CandidateFit, Context, Effect, Signature, VehicleParamSpec, fmt_num,
 };
+use crate::diagnose::nominal::data_start;
 use crate::diagnose::symptoms::effective_samples;
 use crate::diagnose::wrap::{DynModel, Extension, Inner, Names, Wrapped};
 use crate::error::{Error, Result};
@@ -303,14 +304,15 @@ impl Effect for OceanCurrent {
         vec![vec![best.0.max(0.02), best.1]]
     }
 
-    /// The current's start with the model's coefficients by equation error on the data with
-    /// that current taken out of the velocities (the relative velocities the equations act
-    /// on). The current model's coefficients, fitted to over-ground velocities, can lie in a
-    /// valley that the extended fit does not leave: steering records with a 0.15 m/s
-    /// current gave `a11 = -77, a12 = -100, a21 = 56, a22 = 75` (truth -0.9, -1.1, -0.25,
-    /// -1.2) at twenty times the truth's training cost, from the current model's fit as from
-    /// the HUGIN start, even with the current held at its start. Not for a vehicle file (its
-    /// current acts in its equations), nor where equation error does not apply.
+    /// The current's start with the model's coefficients estimated from the data with that
+    /// current taken out of the velocities (the relative velocities the equations act on),
+    /// by the nominal fit's start method ([`data_start`]). The current model's
+    /// coefficients, fitted to over-ground velocities, can lie in a valley the extended fit
+    /// does not leave: steering records with a 0.15 m/s current gave `a11 = -77, a12 = -100,
+    /// a21 = 56, a22 = 75` (truth -0.9, -1.1, -0.25, -1.2) at twenty times the truth's
+    /// training cost, from the current model's fit as from the HUGIN start, even with the
+    /// current held at its start. Not for a vehicle file (its current acts in its
+    /// equations).
     fn full_start(&self, ctx: &Context) -> Option<Vec<f64>> {
         if ctx.vehicle.is_some() {
             return None;
@@ -321,25 +323,28 @@ impl Effect for OceanCurrent {
         for e in ctx.train {
             let psi = e.channel("psi")?;
             let mut r = e.clone();
-            for (name, sine) in [("v", true), ("u", false)] {
-                if let Some(x) = e.channel(name) {
-                    let w = x
-                        .iter()
-                        .zip(psi)
-                        .map(|(x, p)| x - vc * if sine { (beta - p).sin() } else { (beta - p).cos() })
-                        .collect();
-                    r.insert(name, w).ok()?;
-                }
+            for &(_, _, is_v) in &velocity_channels(&**ctx.model) {
+                let name = if is_v { "v" } else { "u" };
+                let x = e.channel(name)?;
+                let w = x
+                    .iter()
+                    .zip(psi)
+                    .map(|(x, p)| {
+                        let d = beta - p;
+                        x - vc * if is_v { d.sin() } else { d.cos() }
+                    })
+                    .collect();
+                r.insert(name, w).ok()?;
             }
             relative.push(r);
         }
-        let ee = crate::equation_error::equation_error(
-            &**ctx.model,
-            &relative,
-            &crate::equation_error::EeParams::default(),
-        )
-        .ok()?;
-        let mut start = ee.params;
+        let names: Vec<String> = ctx.model.params().into_iter().map(|s| s.name).collect();
+        let mut start = ctx.params.to_vec();
+        for (n, v) in data_start(ctx.model, ctx.base_model, &relative)? {
+            if let Some(j) = names.iter().position(|m| *m == n) {
+                start[j] = v;
+            }
+        }
         start.extend([vc, beta]);
         start.iter().all(|v| v.is_finite()).then_some(start)
     }
