@@ -299,6 +299,34 @@ fn current_and_rudder_offset_on_jittered_data() {
     some_right(&d, &truth, &["a21", "b1"], 0.25);
 }
 
+/// A current the nominal fit cannot follow: in these records (the coverage test's current,
+/// 0.15 m/s towards 0.7 rad) the nominal fit of the over-ground velocities ends in a valley of
+/// large, nearly cancelling coefficients (seed 1014: `a11 -0.33 ... b2 -0.75`, unstable;
+/// seed 1045: `a11 -2.4, a12 -2.4, a21 +1.8, a22 +1.8`) or with a mode at 230 1/s (1090), and
+/// the current's fit from those coefficients, or from the HUGIN start of the same data, stayed
+/// in the valley (`a11 -77, a12 -100, a21 +56, a22 +75` at 20 times the truth's training cost)
+/// (docs/diagnosis.md, coverage). The current's start with the coefficients from the HUGIN
+/// start of the relative velocities (the current's start taken out) reaches the truth's
+/// minimum. Tolerances: `V_c` 5 %, the coefficients 15 % (issue 13's), all measured within
+/// 5 % (`b1` 4.4 %: its standard error is 4 %).
+#[test]
+fn a_current_the_nominal_fit_cannot_follow_is_fitted_from_the_relative_velocities() {
+    let truth = Truth::issue13(Hidden {
+        current: Some((0.15, 0.7)),
+        ..Default::default()
+    });
+    let o = DiagnoseOptions {
+        effects: vec![effect_by_name("ocean_current").unwrap()],
+        max_findings: 1,
+        ..opts()
+    };
+    for seed in [1014, 1045, 1090] {
+        let d = run_with(&truth, seed, &o);
+        close(&d, "ocean_current", "V_c", 0.15, 0.05);
+        coefficients_right(&d, &truth, 0.15);
+    }
+}
+
 /// Issue 13's record: rudder offset 0.02 rad, dead time 0.8 s, yaw-rate gyro bias 0.005
 /// rad/s. A constant sway force (`buoyancy_offset`, held-out cost -74.8 % against the
 /// offset's -73.9 %) is accepted first: to `v` and `r` the bias is a constant sway force and
@@ -503,135 +531,4 @@ fn coverage(
         out.push((effect, params.iter().map(|p| p.0).zip(covered).collect()));
     }
     out
-}
-
-#[test]
-#[ignore = "probe"]
-fn probe_valley() {
-    use auv_ident::model::OeModel;
-    use auv_ident::oe::{self, OeParams, Weights};
-    let seeds: Vec<u64> = std::env::var("AUV_SEEDS")
-        .unwrap_or_else(|_| "1014".into())
-        .split(',')
-        .map(|s| s.parse().unwrap())
-        .collect();
-    let truth = Truth::issue13(Hidden {
-        current: Some((0.15, 0.7)),
-        ..Default::default()
-    });
-    let s = &truth.steering;
-    let tv = [
-        ("V_c", 0.15),
-        ("beta_c", 0.7),
-        ("a11", s.a11),
-        ("a12", s.a12),
-        ("a21", s.a21),
-        ("a22", s.a22),
-        ("b1", s.b1),
-        ("b2", s.b2),
-    ];
-    let o = DiagnoseOptions {
-        effects: vec![effect_by_name("ocean_current").unwrap()],
-        max_findings: 1,
-        ..opts()
-    };
-    for seed in seeds {
-        let d = run_with(&truth, seed, &o);
-        let st = &d.extended;
-        let model = st.chain.model();
-        let names: Vec<String> = model.params().iter().map(|p| p.name.clone()).collect();
-        eprintln!("seed {seed} findings {:?}", d.report.findings.iter().map(|f| f.effect.clone()).collect::<Vec<_>>());
-        eprintln!("  names {names:?}");
-        eprintln!("  fit   {:?}", st.fit.params.iter().map(|v| format!("{v:.3}")).collect::<Vec<_>>());
-        eprintln!("  se    {:?}", st.fit.std_errors.iter().map(|v| format!("{v:.3}")).collect::<Vec<_>>());
-        eprintln!("  cost {:.2} plaus {:?}", st.fit.cost, st.plausibility.problems);
-        eprintln!("  nominal {:?} cost {:.2} plaus {:?}", d.nominal.fit.params.iter().map(|v| format!("{v:.3}")).collect::<Vec<_>>(), d.nominal.fit.cost, d.nominal.plausibility.problems);
-        for r in &d.rounds {
-            for c in &r.candidates {
-                match &c.outcome {
-                    auv_ident::diagnose::Outcome::Fitted(f) => eprintln!(
-                        "  cand {} own {:?} gain {:?} dBIC {:.1} cost_red {:.3} failed {:?} params {:?}",
-                        c.effect, f.own, f.gain, f.delta_bic, f.cost_reduction, f.failed,
-                        f.stage.fit.params.iter().map(|v| format!("{v:.3}")).collect::<Vec<_>>()
-                    ),
-                    auv_ident::diagnose::Outcome::Failed(e) => eprintln!("  cand {} failed {e}", c.effect),
-                    auv_ident::diagnose::Outcome::NotApplicable(e) => eprintln!("  cand {} n/a {e}", c.effect),
-                    auv_ident::diagnose::Outcome::Screened(e) => eprintln!("  cand {} screened {e}", c.effect),
-                }
-            }
-        }
-        eprintln!("  nominal names {:?}", d.nominal.fit.param_names);
-        {
-            let res = auv_ident::diagnose::search::train_residuals(&d.nominal, &auv_core::integrate::StepControl::default()).unwrap();
-            let ctx = d.nominal.context("steering", &res, &[]);
-            let eff = effect_by_name("ocean_current").unwrap();
-            eprintln!("  starts {:?}", eff.starts(&ctx));
-            eprintln!("  full_start {:?}", eff.full_start(&ctx));
-            let (vc, beta) = (0.15, 0.7);
-            let rel: Vec<_> = d.nominal.train.iter().map(|e| {
-                let psi = e.channel("psi").unwrap().to_vec();
-                let v: Vec<f64> = e.channel("v").unwrap().iter().zip(&psi).map(|(x, p)| x - vc * (beta - p).sin()).collect();
-                e.clone().with("v", v).unwrap()
-            }).collect();
-            let h = auv_ident::hugin::hugin_start(&rel, &["v", "r"], "delta_r", &Default::default()).unwrap();
-            eprintln!("  hugin on relative {:?}", h.steering_params());
-            let kept: Vec<_> = rel.iter().map(|e| {
-                let v = e.channel("v").unwrap();
-                let idx: Vec<usize> = (0..e.len()).filter(|&k| v[k].is_finite()).collect();
-                let mut x = auv_ident::data::Experiment::new(e.name.clone(), idx.iter().map(|&k| e.t()[k]).collect()).unwrap();
-                for n in e.channel_names() {
-                    let c = e.channel(n).unwrap();
-                    x.insert(n, idx.iter().map(|&k| c[k]).collect()).unwrap();
-                }
-                x
-            }).collect();
-            let h = auv_ident::hugin::hugin_start(&kept, &["v", "r"], "delta_r", &Default::default()).unwrap();
-            eprintln!("  hugin on kept rows {:?}", h.steering_params());
-            let ee = auv_ident::equation_error::equation_error(&**d.nominal.chain.model(), &kept, &Default::default()).unwrap();
-            eprintln!("  ee on kept rows {:?}", ee.params);
-            let e = &d.nominal.train[0];
-            eprintln!("  train len {} nan v {}", e.len(), e.channel("v").unwrap().iter().filter(|x| !x.is_finite()).count());
-        }
-        let mut start = st.fit.params.clone();
-        for (n, v) in tv {
-            if let Some(j) = names.iter().position(|m| m == n) {
-                start[j] = v;
-            }
-        }
-        let mut p = OeParams::default();
-        p.weights = Weights::NoiseStd(d.noise.clone());
-        p.reweight = false;
-        p.fixed = st.chain.fixed();
-        let at_truth = oe::fit(&**model, &st.train, &start, OeParams { max_iterations: 0, ..p.clone() });
-        if let Ok(f) = &at_truth {
-            eprintln!("  cost at truth (x0 only) {:.2}", f.cost);
-        }
-        // Continuation: the effect's parameters held at the fit's values, the coefficients
-        // from the nominal fit, then all free.
-        let mut cs = st.fit.params.clone();
-        for (j, sp) in model.params().iter().enumerate() {
-            if !["V_c", "beta_c"].contains(&sp.name.as_str()) {
-                cs[j] = sp.value;
-            }
-        }
-        eprintln!("  defaults {:?}", cs);
-        let mut held = p.clone();
-        held.fixed.extend(["V_c".to_string(), "beta_c".to_string()]);
-        match oe::fit(&**model, &st.train, &cs, held) {
-            Ok(f1) => {
-                eprintln!("  held {:?} cost {:.2}", f1.params.iter().map(|v| format!("{v:.3}")).collect::<Vec<_>>(), f1.cost);
-                if let Ok(f2) = oe::fit(&**model, &st.train, &f1.params, p.clone()) {
-                    eprintln!("  then free {:?} cost {:.2}", f2.params.iter().map(|v| format!("{v:.3}")).collect::<Vec<_>>(), f2.cost);
-                }
-            }
-            Err(e) => eprintln!("  held: {e}"),
-        }
-        match oe::fit(&**model, &st.train, &start, p) {
-            Ok(f) => {
-                eprintln!("  from truth {:?} cost {:.2}", f.params.iter().map(|v| format!("{v:.3}")).collect::<Vec<_>>(), f.cost);
-                eprintln!("  se         {:?}", f.std_errors.iter().map(|v| format!("{v:.3}")).collect::<Vec<_>>());
-            }
-            Err(e) => eprintln!("  from truth: {e}"),
-        }
-    }
 }

@@ -218,7 +218,11 @@ pub fn affine_start(model: &DynModel, train: &[Experiment]) -> Option<Vec<f64>> 
 /// command timing or a dead time inserts at its switches) are left out: they break the
 /// derivatives and the HUGIN grid. `(name, value)` of the parameters the method estimates;
 /// `None` where neither applies.
-pub fn data_start(model: &DynModel, base: &str, train: &[Experiment]) -> Option<Vec<(String, f64)>> {
+pub fn data_start(
+    model: &DynModel,
+    base: &str,
+    train: &[Experiment],
+) -> Option<Vec<(String, f64)>> {
     let outputs = model.outputs();
     let measured: Vec<&str> = outputs
         .iter()
