@@ -320,7 +320,7 @@ fn a_current_the_nominal_fit_cannot_follow_is_fitted_from_the_relative_velocitie
         max_findings: 1,
         ..opts()
     };
-    for seed in [1014, 1045, 1090] {
+    for seed in [1014, 1045, 1081, 1090] {
         let d = run_with(&truth, seed, &o);
         close(&d, "ocean_current", "V_c", 0.15, 0.05);
         coefficients_right(&d, &truth, 0.15);

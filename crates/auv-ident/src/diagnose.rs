@@ -273,10 +273,18 @@ enum TimingFit {
     Placed(Box<Stage>, (String, f64, f64), (f64, f64), Option<Vec<f64>>),
     /// The data does not say so.
     NotPlaced,
+    /// The phase the fit gives (value) makes the plausible nominal fit implausible (why).
+    Implausible(f64, String),
 }
 
 /// Fits the command timing (`effect`) on `stage`: placed when the data says so (strong
-/// evidence, the BIC threshold, and an interval that excludes the rows themselves).
+/// evidence, the BIC threshold, and an interval that excludes the rows themselves), and not
+/// when only an implausible fit supports it. The phase is a nuisance that the nominal
+/// model's errors pull: with a 0.15 m/s current unmodelled, a steering record whose
+/// controller acts at the rows (phase 0) gave 0.40 (95 %: 0.39-0.41) with a mode at 82 1/s,
+/// the plausible fit at the rows none, and the current, fitted on the data so placed, lost
+/// 3 pp of held-out `r` and was not named. Once an effect is accepted the phase is searched
+/// again from the rows on.
 fn place_timing(
     effect: &Arc<dyn Effect>,
     stage: &Stage,
@@ -297,6 +305,14 @@ fn place_timing(
         settings,
     );
     match c.pop().map(|c| c.outcome) {
+        Some(Outcome::Fitted(f))
+            if f.delta_bic <= thresholds.max_delta_bic
+                && f.intervals[0].0 > 0.0
+                && !f.plausibility.passed
+                && stage.plausibility.passed =>
+        {
+            TimingFit::Implausible(f.own[0].1, f.plausibility.problems.join("; "))
+        }
         Some(Outcome::Fitted(f))
             if f.delta_bic <= thresholds.max_delta_bic && f.intervals[0].0 > 0.0 =>
         {
@@ -467,6 +483,12 @@ pub fn diagnose(
                 *st
             }
             TimingFit::NotPlaced => nominal,
+            TimingFit::Implausible(phase, why) => {
+                sentence.push_str(&format!(
+                    " (simulated at the rows: the switches placed at {phase:.2} of their intervals make the nominal fit implausible, {why})"
+                ));
+                nominal
+            }
         };
         symptoms_text.push(sentence);
         next
