@@ -300,15 +300,18 @@ fn current_and_rudder_offset_on_jittered_data() {
 }
 
 /// A current the nominal fit cannot follow: in these records (the coverage test's current,
-/// 0.15 m/s towards 0.7 rad) the nominal fit of the over-ground velocities ends in a valley of
-/// large, nearly cancelling coefficients (seed 1014: `a11 -0.33 ... b2 -0.75`, unstable;
-/// seed 1045: `a11 -2.4, a12 -2.4, a21 +1.8, a22 +1.8`) or with a mode at 230 1/s (1090), and
-/// the current's fit from those coefficients, or from the HUGIN start of the same data, stayed
-/// in the valley (`a11 -77, a12 -100, a21 +56, a22 +75` at 20 times the truth's training cost)
-/// (docs/diagnosis.md, coverage). The current's start with the coefficients from the HUGIN
-/// start of the relative velocities (the current's start taken out) reaches the truth's
-/// minimum. Tolerances: `V_c` 5 %, the coefficients 15 % (issue 13's), all measured within
-/// 5 % (`b1` 4.4 %: its standard error is 4 %).
+/// 0.15 m/s towards 0.7 rad) the nominal fit of the over-ground velocities is unstable (seed
+/// 1014: `a11 -0.33 ... b2 -0.75`), ends in a valley of large, nearly cancelling
+/// coefficients (1045: `a11 -2.4, a12 -2.4, a21 +1.8, a22 +1.8`) or has a mode at 230 1/s
+/// (1090), and the current's fit from those coefficients, or from the HUGIN start of the
+/// same data, stayed in the valley (`a11 -77, a12 -100, a21 +56, a22 +75` at 20 times the
+/// truth's training cost). The current's start with the coefficients from the HUGIN start of
+/// the relative velocities (the current's start taken out) reaches the truth's minimum. In
+/// 1081 the nominal fit placed the command switches at 0.40 of their intervals (the
+/// controller acts at the rows) with a mode at 82 1/s, and the current fitted on data so
+/// placed lost 3 pp of held-out `r`; now the switches stay at the rows (docs/diagnosis.md,
+/// command timing). Tolerances: `V_c` 5 %, the coefficients 15 % (issue 13's), all measured
+/// within 5 % (`b1` 4.4 %: its standard error is 4 %).
 #[test]
 fn a_current_the_nominal_fit_cannot_follow_is_fitted_from_the_relative_velocities() {
     let truth = Truth::issue13(Hidden {
