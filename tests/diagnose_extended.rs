@@ -412,10 +412,10 @@ fn an_offset_the_data_cannot_tell_from_a_sway_force_is_reported_as_confounded() 
 /// dead time's `tau_d_delta_r` 38/40 (its profile interval), the yaw equation's `a21`, `a22`,
 /// `b2` 36-37/40, but the sway equation's `a11`, `a12`, `b1` only 33-34/40. Over seeds
 /// 1040-1119 those three are covered in 74-75 of 80 (z-scores of spread 0.97-1.03; 1.33-1.45
-/// over these 40, whose scores at the truth have a spread of 1.03-1.05 and whose seed 1027, 3.4
-/// standard errors off, has a bootstrap spread of 0.0100 against the reported 0.0106): these
-/// 40 records' noise, not too narrow an interval. Asserted: at least 36 of 40 (issue 13's
-/// 90 %), the dead time's sway coefficients at least 32 (docs/diagnosis.md).
+/// over these 40). On seed 1027's schedule fresh noise draws spread them 1.4 times their
+/// reported standard errors (the yaw equation's 0.92 times), for a cause not found
+/// (docs/diagnosis.md). Asserted: at least 36 of 40 (issue 13's 90 %), the dead time's sway
+/// coefficients at least 32.
 #[test]
 fn intervals_cover_the_truth() {
     let seeds = 1000..1040;
