@@ -407,9 +407,9 @@ fn an_offset_the_data_cannot_tell_from_a_sway_force_is_reported_as_confounded() 
 /// the current's `V_c`, `beta_c` 39/40, its coefficients 36-38/40 (35/40 for `a21`, `a22`
 /// while the steady sway gain's sign was compared with the nominal's: seed 1031's nominal
 /// fit was refused against its HUGIN start for it, and the current's right fit with it;
-/// over seeds 1040-1119 all of them 73-79 of 80 since the current's start from the relative
-/// velocities, `b1` 69 before); the
-/// dead time's `tau_d_delta_r` 38/40 (its profile interval), the yaw equation's `a21`, `a22`,
+/// over seeds 1040-1119 all of them 74-80 of 80 since the current's start from the relative
+/// velocities and the command timing's plausibility rule, `b1` 69 before); the dead time's
+/// `tau_d_delta_r` 38/40 (its profile interval), the yaw equation's `a21`, `a22`,
 /// `b2` 36-37/40, but the sway equation's `a11`, `a12`, `b1` only 33-34/40. Over seeds
 /// 1040-1119 those three are covered in 74-75 of 80 (z-scores of spread 0.97-1.03; 1.33-1.45
 /// over these 40). On seed 1027's schedule fresh noise draws spread them 1.4 times their
