@@ -111,10 +111,7 @@ pub fn start(model: &NamedModel, train: &[Experiment], how: &Start) -> (Vec<f64>
     // A rate the data does not log, from its angle (for the start only).
     let derived = crate::rates::with_derived_rates(model.as_model(), train);
     let train = derived.as_slice();
-    let hugin = || -> Result<Vec<f64>> {
-        let h = hugin_start(train, &["v", "r"], "delta_r", &HuginParams::default())?;
-        Ok(h.steering_params()?.to_vec())
-    };
+    let hugin = || steering_hugin(train).map(|p| p.to_vec());
     let ee = || -> Result<Vec<f64>> {
         let p = EeParams::default();
         if let Some(axis) = model.dof_axis() {
@@ -148,6 +145,12 @@ pub fn start(model: &NamedModel, train: &[Experiment], how: &Start) -> (Vec<f64>
             }
         }
     }
+}
+
+/// The HUGIN start of the `steering` model's coefficients (`v`, `r` measured, `delta_r`),
+/// in its parameter order.
+fn steering_hugin(train: &[Experiment]) -> Result<[f64; 6]> {
+    hugin_start(train, &["v", "r"], "delta_r", &HuginParams::default())?.steering_params()
 }
 
 /// The dynamic-output model as a [`DynModel`].
@@ -248,15 +251,12 @@ pub fn data_start(
         .collect::<Result<_>>()
         .ok()?;
     let finite = |p: &[f64]| p.iter().all(|v| v.is_finite());
-    if base == "steering" {
-        let h = hugin_start(&kept, &["v", "r"], "delta_r", &HuginParams::default())
-            .and_then(|h| h.steering_params());
-        if let Ok(p) = h
-            && finite(&p)
-        {
-            let names = ["a11", "a12", "a21", "a22", "b1", "b2"];
-            return Some(names.iter().map(|n| n.to_string()).zip(p).collect());
-        }
+    if base == "steering"
+        && let Ok(p) = steering_hugin(&kept)
+        && finite(&p)
+    {
+        let names = auv_core::models::Steering::PARAM_NAMES.iter();
+        return Some(names.map(|n| n.to_string()).zip(p).collect());
     }
     let ee = equation_error(&**model, &kept, &EeParams::default()).ok()?;
     let names = model.params().into_iter().map(|s| s.name);
