@@ -394,55 +394,46 @@ fn an_offset_the_data_cannot_tell_from_a_sway_force_is_reported_as_confounded() 
     assert!(d.text().contains("CONFOUNDED"));
 }
 
-/// Coverage of the 95% intervals over 40 seeds for each effect: the effect's parameters and
-/// the extended model's coefficients hold the truth in at least 36 of the 40 records (issue
-/// 13's 90 %; with a true coverage of 95 %, fewer than 36 of 40 happens with probability
-/// 14 %, but the seeds are fixed and the diagnosis deterministic, so the counts below are
-/// what the test sees). A record whose effect is not named covers nothing. Each record is
-/// diagnosed with its effect as the only candidate (the search itself is tested above; here
-/// it is the intervals).
+/// Coverage of the 95% intervals over 120 seeds for each effect: the effect's parameters and
+/// the extended model's coefficients hold the truth in at least 108 of the 120 records
+/// (issue 13's 90 % over at least 40 seeds; with a true coverage of 95 %, fewer than 108 of
+/// 120 happens with probability about 1 %, where fewer than 36 of 40 has 14 %: over 40
+/// seeds the test could not tell 90 % from 95 %). A record whose effect is not named covers
+/// nothing. Each record is diagnosed with its effect as the only candidate (the search itself
+/// is tested above; here it is the intervals).
 ///
-/// Measured (seeds 1000-1039; the reported intervals are the larger of the search's and the
-/// sandwich covariance's): the offset's `delta_r_0` 39/40 and its coefficients 39-40/40;
-/// the current's `V_c`, `beta_c` 39/40, its coefficients 36-38/40 (35/40 for `a21`, `a22`
-/// while the steady sway gain's sign was compared with the nominal's: seed 1031's nominal
-/// fit was refused against its HUGIN start for it, and the current's right fit with it;
-/// over seeds 1040-1119 all of them 74-80 of 80 since the current's start from the relative
-/// velocities and the command timing's plausibility rule, `b1` 69 before); the dead time's
-/// `tau_d_delta_r` 38/40 (its profile interval), the yaw equation's `a21`, `a22`,
-/// `b2` 36-37/40, but the sway equation's `a11`, `a12`, `b1` only 33-34/40. Over seeds
-/// 1040-1119 those three are covered in 74-75 of 80 (z-scores of spread 0.97-1.03; 1.33-1.45
-/// over these 40). On seed 1027's schedule fresh noise draws spread them 1.4 times their
-/// reported standard errors (the yaw equation's 0.92 times), for a cause not found
-/// (docs/diagnosis.md). Asserted: at least 36 of 40 (issue 13's 90 %), the dead time's sway
-/// coefficients at least 32.
+/// Measured (seeds 1000-1119; the reported fits at the noise levels their residuals show,
+/// docs/diagnosis.md, intervals the larger of the search's and the sandwich covariance's):
+/// the offset's `delta_r_0` 114 and its coefficients 117-118; the current's `V_c`, `beta_c`
+/// 117, its coefficients 113-117; the dead time's `tau_d_delta_r` 116 (its profile
+/// interval), its coefficients 111-115 (the sway equation's `a11` 111, `a12` and `b1` 112;
+/// 107-109 while the fits were reported at the search's noise levels, which put `r` at 1.5-2.6
+/// times its noise: over seeds 1000-1039 `a11 a12 b1` 33-34 of 40 then, 35-36 now).
 #[test]
 fn intervals_cover_the_truth() {
-    let seeds = 1000..1040;
+    let seeds = 1000..1120;
+    let n = (seeds.end - seeds.start) as usize;
     let mut failures = Vec::new();
-    for (effect, counts) in coverage(seeds.clone(), None) {
-        for (n, c) in counts {
-            let frac = c as f64 / (seeds.end - seeds.start) as f64;
-            eprintln!("{effect:<16} {n:<14} coverage {frac:.3}");
-            let least = match (effect, n) {
-                ("actuator_delay", "a11" | "a12" | "b1") => 32,
-                _ => 36,
-            };
-            if c < least {
-                failures.push(format!("{effect} {n}: {frac:.3}"));
+    let three = "control_offset,ocean_current,actuator_delay";
+    for (effect, counts) in coverage(seeds.clone(), Some(three)) {
+        for (name, c) in counts {
+            let frac = c as f64 / n as f64;
+            eprintln!("{effect:<16} {name:<14} covered in {c} of {n} ({frac:.3})");
+            if c * 10 < n * 9 {
+                failures.push(format!("{effect} {name}: {c} of {n}"));
             }
         }
     }
-    assert!(failures.is_empty(), "coverage below 36 of 40: {failures:?}");
+    assert!(failures.is_empty(), "coverage below 90 %: {failures:?}");
 }
 
-/// The coverage over other seeds (docs/diagnosis.md quotes seeds 1040-1119). Run with
-/// `AUV_SEEDS=1040..1120 AUV_EFFECT=actuator_delay cargo test --release --workspace --test
-/// diagnosis coverage_over_other_seeds -- --ignored --nocapture` (about a second per record).
+/// The coverage over other seeds. Run with `AUV_SEEDS=1120..1200 AUV_EFFECT=actuator_delay
+/// cargo test --release --workspace --test diagnosis coverage_over_other_seeds -- --ignored
+/// --nocapture` (about a second per record and core).
 #[test]
-#[ignore = "exploration: coverage counts over AUV_SEEDS (a..b) for AUV_EFFECT (all three if unset)"]
+#[ignore = "exploration: coverage counts over AUV_SEEDS (a..b) for AUV_EFFECT (names, comma-separated; all eight if unset)"]
 fn coverage_over_other_seeds() {
-    let range = std::env::var("AUV_SEEDS").unwrap_or_else(|_| "1040..1120".into());
+    let range = std::env::var("AUV_SEEDS").unwrap_or_else(|_| "1120..1200".into());
     let (a, b) = range.split_once("..").expect("AUV_SEEDS as a..b");
     let seeds = a.parse::<u64>().expect("seed")..b.parse::<u64>().expect("seed");
     let only = std::env::var("AUV_EFFECT").ok();
@@ -464,7 +455,7 @@ fn coverage(
     only: Option<&str>,
 ) -> Vec<(&'static str, Vec<(&'static str, usize)>)> {
     type Make = fn() -> (Hidden, Vec<(&'static str, f64)>);
-    let cases: [(&str, Make); 3] = [
+    let cases: [(&str, Make); 8] = [
         ("control_offset", || {
             (
                 Hidden {
@@ -492,10 +483,55 @@ fn coverage(
                 vec![("tau_d_delta_r", 1.5)],
             )
         }),
+        ("quadratic_damping", || {
+            (
+                Hidden {
+                    quad: Some((-2.0, -3.0)),
+                    ..Default::default()
+                },
+                vec![("d_vv", -2.0), ("d_rr", -3.0)],
+            )
+        }),
+        ("actuator_saturation", || {
+            (
+                Hidden {
+                    saturation: Some(0.15),
+                    ..Default::default()
+                },
+                vec![("delta_r_max", 0.15)],
+            )
+        }),
+        ("sensor_bias", || {
+            (
+                Hidden {
+                    bias_r: Some(0.005),
+                    ..Default::default()
+                },
+                vec![("b_r", 0.005)],
+            )
+        }),
+        ("thrust_asymmetry", || {
+            (
+                Hidden {
+                    asym: Some(0.2),
+                    ..Default::default()
+                },
+                vec![("k_asym_delta_r", 0.2)],
+            )
+        }),
+        ("buoyancy_offset", || {
+            (
+                Hidden {
+                    sway: Some(0.02),
+                    ..Default::default()
+                },
+                vec![("Y_0", 0.02)],
+            )
+        }),
     ];
     let mut out = Vec::new();
     for (effect, make) in cases {
-        if only.is_some_and(|o| o != effect) {
+        if only.is_some_and(|o| !o.split(',').any(|x| x == effect)) {
             continue;
         }
         let (hidden, own) = make();
@@ -516,21 +552,44 @@ fn coverage(
             max_findings: 1,
             ..opts()
         };
-        for seed in seeds.clone() {
-            let d = run_with(&truth, seed, &o);
-            let Some(f) = d.report.findings.first() else {
-                continue;
-            };
-            for (k, (n, t)) in params.iter().enumerate() {
-                let iv = f
-                    .intervals_95
-                    .get(n)
-                    .or_else(|| d.report.extended.intervals_95.get(n))
-                    .copied()
-                    .unwrap_or([f64::NAN; 2]);
-                if iv[0] <= *t && *t <= iv[1] {
-                    covered[k] += 1;
-                }
+        // Two workers (the records are independent; each diagnosis runs on one thread).
+        let all: Vec<u64> = seeds.clone().collect();
+        let parts: Vec<Vec<usize>> = std::thread::scope(|sc| {
+            let workers: Vec<_> = all
+                .chunks(all.len().div_ceil(2).max(1))
+                .map(|chunk| {
+                    let (truth, o, params) = (&truth, &o, &params);
+                    sc.spawn(move || {
+                        let mut covered = vec![0usize; params.len()];
+                        for &seed in chunk {
+                            let d = run_with(truth, seed, o);
+                            let Some(f) = d.report.findings.first() else {
+                                continue;
+                            };
+                            for (k, (n, t)) in params.iter().enumerate() {
+                                let iv = f
+                                    .intervals_95
+                                    .get(n)
+                                    .or_else(|| d.report.extended.intervals_95.get(n))
+                                    .copied()
+                                    .unwrap_or([f64::NAN; 2]);
+                                if iv[0] <= *t && *t <= iv[1] {
+                                    covered[k] += 1;
+                                }
+                            }
+                        }
+                        covered
+                    })
+                })
+                .collect();
+            workers
+                .into_iter()
+                .map(|w| w.join().expect("coverage worker"))
+                .collect()
+        });
+        for part in parts {
+            for (c, p) in covered.iter_mut().zip(part) {
+                *c += p;
             }
         }
         out.push((effect, params.iter().map(|p| p.0).zip(covered).collect()));

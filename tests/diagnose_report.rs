@@ -94,6 +94,7 @@ fn report_json_has_the_formats_keys_and_renders() {
             vec![
                 "fit_percent",
                 "intervals_95",
+                "noise_levels",
                 "params",
                 "plausibility",
                 "std_errors"

@@ -57,6 +57,7 @@ pub mod nominal;
 pub mod plausibility;
 pub mod profile;
 pub mod report;
+mod reported;
 pub mod search;
 pub mod symptoms;
 pub mod timing;
@@ -725,10 +726,32 @@ pub fn diagnose(
             ),
         });
     }
-    widen_to_hac(&mut stage, &settings);
+    // The reported fits at their own residuals' noise levels (`reported`), their intervals
+    // widened to the sandwich's at those weights.
+    let levels = reported::at_residual_noise(&mut stage, &settings);
+    let levels = levels.as_deref().unwrap_or(&sigma).to_vec();
+    widen_to_hac(
+        &mut stage,
+        &FitSettings {
+            sigma: &levels,
+            ..settings
+        },
+    );
     let mut nominal = nominal;
-    widen_to_hac(&mut nominal, &settings);
-    let extended = ModelSummary::of(&stage, &profiled);
+    let nominal_levels = reported::at_residual_noise(&mut nominal, &settings);
+    let nominal_levels = nominal_levels.as_deref().unwrap_or(&sigma).to_vec();
+    widen_to_hac(
+        &mut nominal,
+        &FitSettings {
+            sigma: &nominal_levels,
+            ..settings
+        },
+    );
+    let named_levels = |l: &[f64]| {
+        crate::report::OrderedMap(outputs.iter().cloned().zip(l.iter().copied()).collect())
+    };
+    let mut extended = ModelSummary::of(&stage, &profiled);
+    extended.noise_levels = named_levels(&levels);
     // The findings' parameters as the extended model has them: each effect was fitted when it
     // was accepted, and refitted with every effect accepted after it.
     if !findings.is_empty() {
@@ -741,7 +764,10 @@ pub fn diagnose(
     }
     let report = DiagnosisReport {
         model: opts.model.clone(),
-        nominal: ModelSummary::of(&nominal, &nominal_profiled),
+        nominal: ModelSummary {
+            noise_levels: named_levels(&nominal_levels),
+            ..ModelSummary::of(&nominal, &nominal_profiled)
+        },
         symptoms: symptoms_text,
         findings,
         extended,

@@ -66,6 +66,11 @@ pub struct ModelSummary {
     /// The plausibility checks of the fit.
     #[serde(default)]
     pub plausibility: PlausibilityLine,
+    /// Noise standard deviation per output channel that the fit is weighted by: its own
+    /// training residuals' (the search's, estimated from the data, when those are within 5 %
+    /// of them or the refit at them failed). Units of the channel.
+    #[serde(default)]
+    pub noise_levels: OrderedMap<f64>,
 }
 
 impl ModelSummary {
@@ -102,6 +107,7 @@ impl ModelSummary {
                     .collect(),
             ),
             plausibility: (&stage.plausibility).into(),
+            noise_levels: OrderedMap(Vec::new()),
         }
     }
 }
@@ -233,6 +239,21 @@ impl Diagnosis {
             .map(|(c, v)| format!("{c} {}", fmt_num(*v)))
             .collect();
         let _ = writeln!(s, "  noise levels (weights): {}", noise.join(", "));
+        for (which, m) in [("nominal", &r.nominal), ("extended", &r.extended)] {
+            let own: Vec<String> = m
+                .noise_levels
+                .0
+                .iter()
+                .map(|(c, v)| format!("{c} {}", fmt_num(*v)))
+                .collect();
+            if !own.is_empty() && m.noise_levels.0 != self.noise {
+                let _ = writeln!(
+                    s,
+                    "  {which} fit reported at its residuals' noise levels: {}",
+                    own.join(", ")
+                );
+            }
+        }
         let _ = writeln!(s, "\nsymptoms");
         for sym in &r.symptoms {
             let _ = writeln!(s, "  - {sym}");
