@@ -394,33 +394,44 @@ fn an_offset_the_data_cannot_tell_from_a_sway_force_is_reported_as_confounded() 
     assert!(d.text().contains("CONFOUNDED"));
 }
 
-/// Coverage of the 95% intervals over 120 seeds for each effect: the effect's parameters and
-/// the extended model's coefficients hold the truth in at least 108 of the 120 records
-/// (issue 13's 90 % over at least 40 seeds; with a true coverage of 95 %, fewer than 108 of
-/// 120 happens with probability about 1 %, where fewer than 36 of 40 has 14 %: over 40
-/// seeds the test could not tell 90 % from 95 %). A record whose effect is not named covers
-/// nothing. Each record is diagnosed with its effect as the only candidate (the search itself
-/// is tested above; here it is the intervals).
+/// Coverage of the 95% intervals: the effect's parameters and the extended model's
+/// coefficients hold the truth in at least 90 % of the records (issue 13's, over at least 40
+/// seeds per effect). For the rudder offset, the current and the dead time over 120 seeds,
+/// at least 108 (with a true coverage of 95 %, fewer than 108 of 120 happens with
+/// probability about 1 %, where fewer than 36 of 40 has 14 %: 40 seeds cannot tell 90 % from
+/// 95 %); for the other five steering effects with a generator here over 40 seeds, at least
+/// 36. A record whose effect is not named covers nothing. Each record is diagnosed with its
+/// effect as the only candidate (the search itself is tested above; here it is the
+/// intervals).
 ///
-/// Measured (seeds 1000-1119; the reported fits at the noise levels their residuals show,
-/// docs/diagnosis.md, intervals the larger of the search's and the sandwich covariance's):
-/// the offset's `delta_r_0` 114 and its coefficients 117-118; the current's `V_c`, `beta_c`
-/// 117, its coefficients 113-117; the dead time's `tau_d_delta_r` 116 (its profile
-/// interval), its coefficients 111-115 (the sway equation's `a11` 111, `a12` and `b1` 112;
-/// 107-109 while the fits were reported at the search's noise levels, which put `r` at 1.5-2.6
-/// times its noise: over seeds 1000-1039 `a11 a12 b1` 33-34 of 40 then, 35-36 now).
+/// Measured (the reported fits at the noise levels their residuals show, docs/diagnosis.md,
+/// intervals the larger of the search's and the sandwich covariance's). Seeds 1000-1119: the
+/// offset's `delta_r_0` 114 and its coefficients 117-118; the current's `V_c`, `beta_c` 117,
+/// its coefficients 113-117; the dead time's `tau_d_delta_r` 116 (its profile interval), its
+/// coefficients 111-115 (the sway equation's `a11` 111, `a12` and `b1` 112; 107-109 while
+/// the fits were reported at the search's noise levels, which put `r` at 1.5-2.6 times its
+/// noise: over seeds 1000-1039 `a11 a12 b1` 33-34 of 40 then, 35-36 now). Seeds 1000-1039:
+/// quadratic damping's `d_vv` 40, `d_rr` 38, coefficients 37-39; the saturation limit 36,
+/// coefficients 37-39; the gyro bias 39, coefficients 36-39; the thrust asymmetry 39,
+/// coefficients 38-40; the sway force `Y_0` 39, coefficients 37-39.
 #[test]
 fn intervals_cover_the_truth() {
-    let seeds = 1000..1120;
-    let n = (seeds.end - seeds.start) as usize;
     let mut failures = Vec::new();
-    let three = "control_offset,ocean_current,actuator_delay";
-    for (effect, counts) in coverage(seeds.clone(), Some(three)) {
-        for (name, c) in counts {
-            let frac = c as f64 / n as f64;
-            eprintln!("{effect:<16} {name:<14} covered in {c} of {n} ({frac:.3})");
-            if c * 10 < n * 9 {
-                failures.push(format!("{effect} {name}: {c} of {n}"));
+    for (seeds, effects) in [
+        (1000..1120, "control_offset,ocean_current,actuator_delay"),
+        (
+            1000..1040,
+            "quadratic_damping,actuator_saturation,sensor_bias,thrust_asymmetry,buoyancy_offset",
+        ),
+    ] {
+        let n = (seeds.end - seeds.start) as usize;
+        for (effect, counts) in coverage(seeds, Some(effects)) {
+            for (name, c) in counts {
+                let frac = c as f64 / n as f64;
+                eprintln!("{effect:<20} {name:<14} covered in {c} of {n} ({frac:.3})");
+                if c * 10 < n * 9 {
+                    failures.push(format!("{effect} {name}: {c} of {n}"));
+                }
             }
         }
     }
@@ -447,9 +458,9 @@ fn coverage_over_other_seeds() {
     }
 }
 
-/// For each of the coverage test's effects (or `only`), the number of records of `seeds` whose
-/// 95 % intervals of the effect's parameters and of `a11 ... b2` hold the truth. A record
-/// whose effect is not named covers nothing.
+/// For each of the coverage test's effects (or those `only` names, comma-separated), the
+/// number of records of `seeds` whose 95 % intervals of the effect's parameters and of
+/// `a11 ... b2` hold the truth. A record whose effect is not named covers nothing.
 fn coverage(
     seeds: std::ops::Range<u64>,
     only: Option<&str>,

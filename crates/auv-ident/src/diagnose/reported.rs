@@ -27,14 +27,16 @@ use super::search::{self, FitSettings, Stage};
 use crate::oe;
 
 /// Refits `stage` with each output channel weighted by the smaller of its training
-/// residuals' noise level and the search's (`settings.sigma`), from its fit's parameters, with the same parameters held (a profiled dead
-/// time stays at its profile's minimum, and keeps its profile's interval). The refit's
-/// standard errors are its Gauss-Newton ones times the residuals' long-run factor
-/// ([`search::residual_inflation`]), with the part that a profiled parameter's uncertainty
-/// added along its valley kept. The plausibility checks follow the refit; the held-out
-/// simulation stays the search's. Returns the noise levels used, or `None` (the stage unchanged) when they are within
-/// 5 % of the search's in every channel, or the refit fails, or changes the plausibility
-/// verdict (which the symptoms already state).
+/// residuals' noise level and the search's (`settings.sigma`), from its fit's parameters,
+/// with the same parameters held: a profiled dead time stays at its profile's minimum, a
+/// measured effect (a gyro bias from the heading) at its measurement, and both keep their
+/// standard errors and intervals. The refit's standard errors are its Gauss-Newton ones times
+/// the residuals' long-run factor ([`search::residual_inflation`]), with the share that a
+/// profiled parameter's uncertainty added along its valley kept. The plausibility checks
+/// follow the refit; the held-out simulation stays the search's. Returns the noise levels
+/// used, or `None` (the stage unchanged) when they are within 5 % of the search's in every
+/// channel, or the refit fails or does not converge, or it changes the plausibility verdict
+/// (which the symptoms already state).
 pub fn at_residual_noise(stage: &mut Stage, settings: &FitSettings) -> Option<Vec<f64>> {
     let levels: Vec<f64> = stage
         .fit
@@ -79,6 +81,10 @@ pub fn at_residual_noise(stage: &mut Stage, settings: &FitSettings) -> Option<Ve
         fit.ci95[j] = (fit.params[j] - tq * se, fit.params[j] + tq * se);
     }
     fit.covariance *= inflation.max(1.0);
+    for j in (0..fit.params.len()).filter(|&j| !fit.free[j]) {
+        fit.std_errors[j] = old.std_errors[j];
+        fit.ci95[j] = old.ci95[j];
+    }
     let plaus = plausibility::check(
         settings.base,
         &model,
