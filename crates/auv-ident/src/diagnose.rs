@@ -28,6 +28,9 @@
 //! `BIC = m ln(cost / m) + k ln m` with `m` residuals and `k` unknowns (parameters, estimated
 //! initial states, and profiled parameters): the Gaussian likelihood with the common scale
 //! estimated, which stays valid when the weights are off by a common factor.
+//! The models the report gives are refitted once at the noise levels their own residuals
+//! show where those are lower ([`reported`]): the data's estimate counts part of a fast
+//! signal's curvature as noise, differently in each channel.
 //!
 //! # Thresholds, and why
 //!
@@ -57,7 +60,7 @@ pub mod nominal;
 pub mod plausibility;
 pub mod profile;
 pub mod report;
-mod reported;
+pub mod reported;
 pub mod search;
 pub mod symptoms;
 pub mod timing;
