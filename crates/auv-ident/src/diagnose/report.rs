@@ -66,9 +66,10 @@ pub struct ModelSummary {
     /// The plausibility checks of the fit.
     #[serde(default)]
     pub plausibility: PlausibilityLine,
-    /// Noise standard deviation per output channel that the fit is weighted by: its own
-    /// training residuals' (the search's, estimated from the data, when those are within 5 %
-    /// of them or the refit at them failed). Units of the channel.
+    /// Noise standard deviation per output channel that the reported fit is weighted by: in
+    /// each channel the smaller of its training residuals' level and the data's estimate (the
+    /// search's weights); the search's weights throughout where that changes none by more
+    /// than 5 % or the refit failed. Units of the channel.
     #[serde(default)]
     pub noise_levels: OrderedMap<f64>,
 }
