@@ -398,9 +398,9 @@ fn an_offset_the_data_cannot_tell_from_a_sway_force_is_reported_as_confounded() 
 /// coefficients hold the truth in at least 90 % of the records (issue 13's, over at least 40
 /// seeds per effect). For the rudder offset, the current and the dead time over 120 seeds,
 /// at least 108 (with a true coverage of 95 %, fewer than 108 of 120 happens with
-/// probability about 1 %, where fewer than 36 of 40 has 14 %: 40 seeds cannot tell 90 % from
-/// 95 %); for the other five steering effects with a generator here over 40 seeds, at least
-/// 36. A record whose effect is not named covers nothing. Each record is diagnosed with its
+/// probability 0.7 %, fewer than 36 of 40 with 4.8 %: the count's own scatter is 2.4 records
+/// of 120, 1.4 of 40); for the other five steering effects with a generator here over 40
+/// seeds, at least 36. A record whose effect is not named covers nothing. Each record is diagnosed with its
 /// effect as the only candidate (the search itself is tested above; here it is the
 /// intervals).
 ///
