@@ -400,9 +400,9 @@ fn an_offset_the_data_cannot_tell_from_a_sway_force_is_reported_as_confounded() 
 /// at least 108 (with a true coverage of 95 %, fewer than 108 of 120 happens with
 /// probability 0.7 %, fewer than 36 of 40 with 4.8 %: the count's own scatter is 2.4 records
 /// of 120, 1.4 of 40); for the other five steering effects with a generator here over 40
-/// seeds, at least 36. A record whose effect is not named covers nothing. Each record is diagnosed with its
-/// effect as the only candidate (the search itself is tested above; here it is the
-/// intervals).
+/// seeds, at least 36. A record whose effect is not named covers nothing. Each record is
+/// diagnosed with its effect as the only candidate (the search itself is tested above; here
+/// it is the intervals).
 ///
 /// Measured (the reported fits at the noise levels their residuals show, docs/diagnosis.md,
 /// intervals the larger of the search's and the sandwich covariance's). Seeds 1000-1119: the

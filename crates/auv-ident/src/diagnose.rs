@@ -729,27 +729,11 @@ pub fn diagnose(
             ),
         });
     }
-    // The reported fits at their own residuals' noise levels (`reported`), their intervals
-    // widened to the sandwich's at those weights.
-    let levels = reported::at_residual_noise(&mut stage, &settings);
-    let levels = levels.as_deref().unwrap_or(&sigma).to_vec();
-    widen_to_hac(
-        &mut stage,
-        &FitSettings {
-            sigma: &levels,
-            ..settings
-        },
-    );
+    // The reported fits at their own residuals' noise levels, their intervals widened to the
+    // sandwich's at those weights (`reported`).
+    let levels = reported::finish(&mut stage, &settings);
     let mut nominal = nominal;
-    let nominal_levels = reported::at_residual_noise(&mut nominal, &settings);
-    let nominal_levels = nominal_levels.as_deref().unwrap_or(&sigma).to_vec();
-    widen_to_hac(
-        &mut nominal,
-        &FitSettings {
-            sigma: &nominal_levels,
-            ..settings
-        },
-    );
+    let nominal_levels = reported::finish(&mut nominal, &settings);
     let named_levels = |l: &[f64]| {
         crate::report::OrderedMap(outputs.iter().cloned().zip(l.iter().copied()).collect())
     };
@@ -785,30 +769,6 @@ pub fn diagnose(
         noise: outputs.into_iter().zip(sigma).collect(),
         seconds: t_start.elapsed().as_secs_f64(),
     })
-}
-
-/// Widens the standard errors and intervals of `stage`'s free parameters to the
-/// autocorrelation- and channel-scale-consistent ones ([`oe::hac_covariance`]) where those
-/// are larger. The search's own (the Gauss-Newton covariance times the residuals' lag-one
-/// long-run factor, [`search::residual_inflation`], one number for all parameters; a
-/// profiled parameter's uncertainty carried along its valley) serve the candidates' tests;
-/// the reported intervals take the larger of the two.
-fn widen_to_hac(stage: &mut Stage, settings: &FitSettings) {
-    let model = stage.chain.model().clone();
-    let oe_params = settings.oe_params(&*model, stage.chain.fixed());
-    let Ok(cov) = oe::hac_covariance(&*model, &stage.train, &stage.fit, oe_params) else {
-        return;
-    };
-    let fit = &mut stage.fit;
-    let tq = oe::student_t_975((fit.n_residuals - fit.n_unknowns).max(1) as f64);
-    let free: Vec<usize> = (0..fit.params.len()).filter(|&j| fit.free[j]).collect();
-    for (k, &j) in free.iter().enumerate() {
-        let se = cov[(k, k)].max(0.0).sqrt();
-        if se.is_finite() && se > fit.std_errors[j] {
-            fit.std_errors[j] = se;
-            fit.ci95[j] = (fit.params[j] - tq * se, fit.params[j] + tq * se);
-        }
-    }
 }
 
 /// An accepted effect dropped again by [`backward_step`].

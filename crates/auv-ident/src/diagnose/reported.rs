@@ -27,6 +27,21 @@ use super::plausibility;
 use super::search::{self, FitSettings, Stage};
 use crate::oe;
 
+/// The reported fit of `stage`: refitted at its residuals' noise levels
+/// ([`at_residual_noise`]), its intervals widened to the sandwich's at the weights it ends
+/// with ([`widen_to_hac`]). Returns those weights (`settings.sigma` when not refitted).
+pub fn finish(stage: &mut Stage, settings: &FitSettings) -> Vec<f64> {
+    let levels = at_residual_noise(stage, settings).unwrap_or_else(|| settings.sigma.to_vec());
+    widen_to_hac(
+        stage,
+        &FitSettings {
+            sigma: &levels,
+            ..*settings
+        },
+    );
+    levels
+}
+
 /// Refits `stage` with each output channel weighted by the smaller of its training
 /// residuals' noise level and the search's (`settings.sigma`), from its fit's parameters,
 /// with the same parameters held: a profiled dead time stays at its profile's minimum, a
@@ -100,4 +115,28 @@ pub fn at_residual_noise(stage: &mut Stage, settings: &FitSettings) -> Option<Ve
     stage.fit = fit;
     stage.plausibility = plaus;
     Some(levels)
+}
+
+/// Widens the standard errors and intervals of `stage`'s free parameters to the
+/// autocorrelation- and channel-scale-consistent ones ([`oe::hac_covariance`]) where those
+/// are larger. The search's own (the Gauss-Newton covariance times the residuals' lag-one
+/// long-run factor, [`search::residual_inflation`], one number for all parameters; a
+/// profiled parameter's uncertainty carried along its valley) serve the candidates' tests;
+/// the reported intervals take the larger of the two.
+fn widen_to_hac(stage: &mut Stage, settings: &FitSettings) {
+    let model = stage.chain.model().clone();
+    let oe_params = settings.oe_params(&*model, stage.chain.fixed());
+    let Ok(cov) = oe::hac_covariance(&*model, &stage.train, &stage.fit, oe_params) else {
+        return;
+    };
+    let fit = &mut stage.fit;
+    let tq = oe::student_t_975((fit.n_residuals - fit.n_unknowns).max(1) as f64);
+    let free: Vec<usize> = (0..fit.params.len()).filter(|&j| fit.free[j]).collect();
+    for (k, &j) in free.iter().enumerate() {
+        let se = cov[(k, k)].max(0.0).sqrt();
+        if se.is_finite() && se > fit.std_errors[j] {
+            fit.std_errors[j] = se;
+            fit.ci95[j] = (fit.params[j] - tq * se, fit.params[j] + tq * se);
+        }
+    }
 }
