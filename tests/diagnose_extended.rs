@@ -62,32 +62,6 @@ fn coefficients_right(d: &Diagnosis, truth: &Truth, rel: f64) {
     );
 }
 
-/// Coefficients `names` of the extended model within `rel` of the truth.
-fn some_right(d: &Diagnosis, truth: &Truth, names: &[&str], rel: f64) {
-    let s = &truth.steering;
-    for &n in names {
-        let t = match n {
-            "a11" => s.a11,
-            "a12" => s.a12,
-            "a21" => s.a21,
-            "a22" => s.a22,
-            "b1" => s.b1,
-            _ => s.b2,
-        };
-        let v = get(&d.report.extended.params, n);
-        assert!(
-            (v - t).abs() <= rel * t.abs(),
-            "{n} = {v}, truth {t} (tolerance {rel})\n{}",
-            d.text()
-        );
-    }
-    assert!(
-        d.report.extended.plausibility.passed,
-        "{:?}",
-        d.report.extended.plausibility
-    );
-}
-
 fn finding<'a>(d: &'a Diagnosis, effect: &str) -> &'a auv_ident::diagnose::Finding {
     d.report
         .findings
@@ -201,16 +175,23 @@ fn jittered_command_timing_is_detected_and_does_not_bias_the_fit() {
         "{:?}",
         d.report.symptoms
     );
-    // Switches fall anywhere in their interval: the fitted phase is near the middle.
+    // Then each switch at its own phase: the controller's clock puts a switch just before
+    // its row or just after the previous one, so the phases gather at both ends.
+    assert!(
+        d.report
+            .symptoms
+            .iter()
+            .any(|s| s.contains("each command switch at its own phase")),
+        "{:?}",
+        d.report.symptoms
+    );
+    // One phase for all switches: near the middle of the interval.
     let phi = get(&d.report.nominal.params, "phi_cmd");
     assert!((0.3..0.7).contains(&phi), "phi_cmd = {phi}");
     assert!(d.report.findings.is_empty(), "{}", d.text());
-    // The yaw damping and the rudder derivative (what issue 13 found reversed) within 10 %;
-    // the sway terms within 20 % (measured: a21 16 %, b1 14 % off; issue 13's 15 % is not
-    // met for them on jittered records).
-    let truth = Truth::issue13(Hidden::default());
-    some_right(&d, &truth, &["a11", "a12", "a22", "b2"], 0.10);
-    some_right(&d, &truth, &["a21", "b1"], 0.20);
+    // Every coefficient within 10 % (measured: at most 2.1 %, a21; seed 163: 4.4 %). With one
+    // common phase they were a21 16 % and b1 14 % off.
+    coefficients_right(&d, &Truth::issue13(Hidden::default()), 0.10);
     // The fit at the rows is biased by several percent; placing the switches removes most.
     for (with, without) in bias {
         assert!(
@@ -233,12 +214,14 @@ fn quadratic_damping_on_jittered_data() {
         "{}",
         d.text()
     );
-    // Measured: d_rr -3.37 (16 % low), a22 10 % and b2 6 % off (issue 13's record: d_rr
-    // -5.8, a22 -2.37, b2 -1.50). d_vv is weakly determined (v stays small).
+    // Measured with each switch at its own phase: d_rr -4.03, d_vv -1.88, coefficients
+    // within 5.1 % (a11). With one common phase: d_rr -3.37 (16 % low), a22 10 % off; issue
+    // 13's record: d_rr -5.8, a22 -2.37, b2 -1.50. d_vv is the weakest (v stays small; its
+    // standard error is 0.13), so 25 %.
     let f = finding(&d, "quadratic_damping");
-    assert!((get(&f.params, "d_rr") + 4.0).abs() < 0.8, "{:?}", f.params);
-    assert!(get(&f.params, "d_vv") < 0.0, "{:?}", f.params);
-    some_right(&d, &Truth::issue13(hidden), &["a22", "b2"], 0.15);
+    assert!((get(&f.params, "d_rr") + 4.0).abs() < 0.4, "{:?}", f.params);
+    assert!((get(&f.params, "d_vv") + 2.0).abs() < 0.5, "{:?}", f.params);
+    coefficients_right(&d, &Truth::issue13(hidden), 0.15);
     for (with, without) in bias {
         assert!(
             with.abs() < 0.5 * without.abs(),
@@ -256,15 +239,10 @@ fn rudder_offset_on_jittered_data() {
     let (d, bias) = timing_bias(hidden.clone(), 65);
     assert_eq!(d.report.effects(), vec!["control_offset"], "{}", d.text());
     close(&d, "control_offset", "delta_r_0", 0.02, 0.05);
-    // Measured: a22 0.3 %, b2 1 %, a21 2 % off with the timing fit (a22 74 % and b2 42 %
-    // without it; issue 13's record: a22 -2.91, b2 -1.78). The sway equation's a12 (19 %)
-    // and b1 (39 %) are not within issue 13's 15 % on this record (docs/diagnosis.md).
-    some_right(
-        &d,
-        &Truth::issue13(hidden.clone()),
-        &["a21", "a22", "b2"],
-        0.10,
-    );
+    // Measured: every coefficient within 3.4 % (a21) with each switch at its own phase (a12
+    // 19 % and b1 39 % off with one common phase; a22 74 % and b2 42 % without the timing
+    // fit; issue 13's record: a22 -2.91, b2 -1.78).
+    coefficients_right(&d, &Truth::issue13(hidden.clone()), 0.10);
     for (with, without) in bias {
         assert!(
             with.abs() < 0.5 * without.abs(),
@@ -293,10 +271,9 @@ fn current_and_rudder_offset_on_jittered_data() {
     );
     close(&d, "ocean_current", "V_c", 0.15, 0.05);
     close(&d, "control_offset", "delta_r_0", 0.02, 0.1);
-    // Measured: a22 4 %, b2 2 % off (issue 13's record: a22 -3.35, b2 -1.96); b1 20 %.
-    let truth = Truth::issue13(hidden);
-    some_right(&d, &truth, &["a11", "a12", "a22", "b2"], 0.10);
-    some_right(&d, &truth, &["a21", "b1"], 0.25);
+    // Measured: every coefficient within 1.3 % (a21) with each switch at its own phase (b1
+    // 20 % off with one common phase; issue 13's record: a22 -3.35, b2 -1.96).
+    coefficients_right(&d, &Truth::issue13(hidden), 0.10);
 }
 
 /// A current the nominal fit cannot follow: in these records (the coverage test's current,

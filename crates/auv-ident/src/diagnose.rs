@@ -328,6 +328,109 @@ fn place_timing(
     }
 }
 
+/// Each command switch at its own phase in the reported fit of `stage` (the switches placed
+/// at one common phase in the search): the switches of the training data placed with the
+/// stage's model ([`timing::fit_each`]), the common phase searched again over `grid` (from
+/// the rows on) with those deviations, twice (placing the switches moves the coefficients,
+/// which move the switches' best phases). The held-out data and fit stay the search's (the
+/// gains still add up to the models' difference, and the held-out outputs place no switch).
+fn own_phases(
+    stage: &Stage,
+    commands: &[String],
+    grid: &[f64],
+    train: &[Experiment],
+    valid: &[Experiment],
+    settings: &FitSettings,
+    reference: Option<&plausibility::Reference>,
+) -> OwnPhases {
+    // A dead time acts on the data as well: its switches are not the logged ones.
+    if !stage.chain.profiled_effects().is_empty() {
+        return OwnPhases::NotTried;
+    }
+    let grid: Vec<f64> = std::iter::once(0.0).chain(grid.iter().copied()).collect();
+    let control = &settings.oe.step_control;
+    let mut out = OwnPhases::NotTried;
+    for _pass in 0..2 {
+        let st = match &out {
+            OwnPhases::Placed(o, ..) => o,
+            _ => stage,
+        };
+        let Some(phi) = st.fit.param(timing::PHASE) else {
+            return out;
+        };
+        let model = st.chain.model();
+        let mut each = timing::Deviations::default();
+        for (e, x0) in train.iter().zip(&st.fit.initial_states) {
+            let p = &st.fit.params;
+            match timing::fit_each(&**model, p, x0, e, commands, settings.sigma, phi, control) {
+                Ok(dev) => each.insert(e, dev),
+                Err(_) => return out,
+            }
+        }
+        let phases = each.phases(phi);
+        let mut next = st.clone();
+        next.chain = next.chain.with_timing(Arc::new(timing::CommandTiming {
+            inputs: commands.to_vec(),
+            each: Arc::new(each),
+        }));
+        // A pass that does not lower the cost keeps the one before.
+        let Some((mut next, se, iv)) =
+            search::reprofile(&next, timing::PHASE, grid.clone(), train, valid, settings)
+        else {
+            return out;
+        };
+        next.held = stage.held.clone();
+        next.valid = stage.valid.clone();
+        keep_wider_errors(&mut next.fit, &stage.fit);
+        next.plausibility = plausibility::check(
+            settings.base,
+            next.chain.model(),
+            &next.fit.params,
+            &next.fit.std_errors,
+            &next.train,
+            reference,
+        );
+        if next.plausibility.passed != stage.plausibility.passed {
+            return match out {
+                OwnPhases::NotTried => {
+                    OwnPhases::Implausible(next.plausibility.problems.join("; "))
+                }
+                placed => placed,
+            };
+        }
+        out = OwnPhases::Placed(Box::new(next), se, iv, phases);
+    }
+    out
+}
+
+/// The switches' phases are fitted from the same data as the coefficients (one per switch,
+/// hundreds in a 600 s record), and neither their number nor their uncertainty is in the
+/// refit's covariance: its intervals came out too narrow (a rudder offset's 95 % interval
+/// 0.02000-0.02019 for a truth of 0.02). So no parameter's standard error is below the one
+/// of the fit at the common phase (`before`), whose residuals hold the timing error; the
+/// intervals are centred on the refit's values.
+fn keep_wider_errors(fit: &mut oe::OeReport, before: &oe::OeReport) {
+    let tq = oe::student_t_975((fit.n_residuals - fit.n_unknowns).max(1) as f64);
+    for j in 0..fit.params.len().min(before.params.len()) {
+        let old = before.std_errors[j];
+        if fit.free[j] && old.is_finite() && old > fit.std_errors[j] {
+            fit.std_errors[j] = old;
+            fit.ci95[j] = (fit.params[j] - tq * old, fit.params[j] + tq * old);
+        }
+    }
+}
+
+/// The outcome of [`own_phases`].
+enum OwnPhases {
+    /// The stage with each switch at its own phase, the common phase's standard error and
+    /// interval, and the switches' phases.
+    Placed(Box<Stage>, f64, (f64, f64), Vec<f64>),
+    /// The placed fit changes the plausibility verdict (why): the common phase stays.
+    Implausible(String),
+    /// Another effect acts on the data, a simulation failed, or the fit did not improve.
+    NotTried,
+}
+
 /// The command timing's words: the fitted phase and its interval.
 fn timing_sentence(phase: f64, (lo, hi): (f64, f64)) -> String {
     format!(
@@ -473,6 +576,7 @@ pub fn diagnose(
     } else if switches.uncertain() {
         let effect: Arc<dyn Effect> = Arc::new(timing::CommandTiming {
             inputs: commands.clone(),
+            each: Default::default(),
         });
         settings.reference = Some(&prior);
         let placed = place_timing(&effect, &nominal, base, &valid, &settings, &opts.thresholds);
@@ -729,10 +833,62 @@ pub fn diagnose(
             ),
         });
     }
+    // The reported fits with each command switch at its own phase (`own_phases`). Without
+    // findings the extended model is the nominal one, placed once.
+    let mut nominal = nominal;
+    let mut nominal_profiled = nominal_profiled;
+    if let Some(grid) = timing_grid.as_ref().filter(|_| timing_placed) {
+        let mut place = |st: &mut Stage, prof: &mut Vec<_>, reference, which: &str| match own_phases(
+            st,
+            &commands,
+            grid,
+            &train,
+            &valid,
+            &settings,
+            Some(reference),
+        ) {
+            OwnPhases::Placed(better, se, iv, phases) => {
+                *st = *better;
+                if let Some(p) = prof
+                    .iter_mut()
+                    .find(|p: &&mut (String, f64, (f64, f64))| p.0 == timing::PHASE)
+                {
+                    (p.1, p.2) = (se, iv);
+                }
+                symptoms_text.push(timing::each_sentence(which, phases));
+                true
+            }
+            OwnPhases::Implausible(why) => {
+                symptoms_text.push(format!(
+                        "the {which} fit with each command switch at its own phase is implausible ({why}): it keeps the common phase"
+                    ));
+                false
+            }
+            OwnPhases::NotTried => false,
+        };
+        if findings.is_empty() {
+            if place(
+                &mut stage,
+                &mut profiled,
+                &reference,
+                "reported (nominal) model's",
+            ) {
+                nominal = stage.clone();
+                nominal_profiled = profiled.clone();
+            }
+        } else {
+            place(&mut stage, &mut profiled, &reference, "extended model's");
+            place(
+                &mut nominal,
+                &mut nominal_profiled,
+                &prior,
+                "nominal model's",
+            );
+        }
+    }
     // The reported fits at their own residuals' noise levels, their intervals widened to the
     // sandwich's at those weights (`reported`).
     let levels = reported::finish(&mut stage, &settings);
-    let mut nominal = nominal;
     let nominal_levels = reported::finish(&mut nominal, &settings);
     let named_levels = |l: &[f64]| {
         crate::report::OrderedMap(outputs.iter().cloned().zip(l.iter().copied()).collect())

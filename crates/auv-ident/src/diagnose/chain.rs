@@ -145,6 +145,18 @@ impl Chain {
         Ok(chain)
     }
 
+    /// The chain with its command timing ([`super::timing::CommandTiming`]) replaced by
+    /// `timing` (the model is the same: the timing acts on the data).
+    pub fn with_timing(&self, timing: Arc<dyn Effect>) -> Chain {
+        let mut chain = self.clone();
+        for l in &mut chain.layers {
+            if l.effect.name() == super::timing::NAME {
+                l.effect = timing.clone();
+            }
+        }
+        chain
+    }
+
     /// The names of the last extension's own parameters.
     pub fn last_own(&self) -> &[String] {
         self.layers.last().map_or(&[], |l| l.own.as_slice())
