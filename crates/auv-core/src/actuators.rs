@@ -22,7 +22,7 @@
 //!   acting force or moment).
 
 use crate::kinematics::cross;
-use crate::real::Real;
+use crate::real::{Cmp, Real};
 
 /// Capacity of the fixed-size actuator state.
 pub const MAX_ACTUATORS: usize = 8;
@@ -273,17 +273,22 @@ impl Actuator {
                 } * (1.0 - t.wake_fraction);
                 let nn = n.sq_signed();
                 let nu_a = n.abs() * ua;
-                let (thrust, torque) = if n.re() > 0.0 {
-                    (
-                        nn * t.t_nn_forward + nu_a * t.t_nu_forward,
-                        nn * t.q_nn_forward + nu_a * t.q_nu_forward,
-                    )
-                } else {
-                    (
-                        nn * t.t_nn_reverse + nu_a * t.t_nu_reverse,
-                        nn * t.q_nn_reverse + nu_a * t.q_nu_reverse,
-                    )
-                };
+                let [thrust, torque] = n.select(
+                    Cmp::Gt,
+                    0.0,
+                    || {
+                        [
+                            nn * t.t_nn_forward + nu_a * t.t_nu_forward,
+                            nn * t.q_nn_forward + nu_a * t.q_nu_forward,
+                        ]
+                    },
+                    || {
+                        [
+                            nn * t.t_nn_reverse + nu_a * t.t_nu_reverse,
+                            nn * t.q_nn_reverse + nu_a * t.q_nu_reverse,
+                        ]
+                    },
+                );
                 let f = [thrust * d[0], thrust * d[1], thrust * d[2]];
                 let r = t.position_m;
                 let m = [
@@ -613,9 +618,11 @@ impl ThrusterTerm {
         let n = a.clamp_re(-self.n_max, self.n_max);
         let nn = n.sq_signed();
         let nu_a = n.abs() * ua;
-        let c = &self.coef[usize::from(n.re() <= 0.0)];
-        let thrust = nn * c[0] + nu_a * c[1];
-        let torque = nn * c[2] + nu_a * c[3];
+        // `coef[1]` (reverse) when `n <= 0`, else `coef[0]`: the same choice as indexing by
+        // `n <= 0`, lane by lane for lanes.
+        let c = n.select_coef(Cmp::Le, 0.0, &self.coef[1], &self.coef[0]);
+        let thrust = nn.mul_coef(c[0]) + nu_a.mul_coef(c[1]);
+        let torque = nn.mul_coef(c[2]) + nu_a.mul_coef(c[3]);
         for k in 0..3 {
             tau[k] += thrust * self.dir[k];
             if ARMS {

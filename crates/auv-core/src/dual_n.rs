@@ -200,6 +200,7 @@ impl<const N: usize> DivAssign for DualN<N> {
 }
 
 impl<const N: usize> Real for DualN<N> {
+    crate::real::scalar_coef_items!();
     #[inline(always)]
     fn from_f64(x: f64) -> Self {
         Self::cst(x)

@@ -10,7 +10,7 @@
 mod strips;
 pub use strips::StripSums;
 
-use crate::real::Real;
+use crate::real::{Cmp, Real};
 use crate::rigid_body::Mat6;
 
 /// Lamb's k-factors `(k1, k2, k')` of a prolate spheroid of length `length_m` and diameter
@@ -229,12 +229,15 @@ impl HullLiftDrag {
         let (u, w) = (nu_r[0], nu_r[2]);
         let uxz2 = u * u + w * w;
         // cos/sin of alpha = atan2(w, u); alpha = 0 when u = w = 0 (as atan2(0, 0) = 0).
-        let (ca, sa) = if uxz2.re() > 0.0 {
-            let inv = T::one() / uxz2.sqrt();
-            (u * inv, w * inv)
-        } else {
-            (T::one(), T::zero())
-        };
+        let [ca, sa] = uxz2.select(
+            Cmp::Gt,
+            0.0,
+            || {
+                let inv = T::one() / uxz2.sqrt();
+                [u * inv, w * inv]
+            },
+            || [T::one(), T::zero()],
+        );
         let alpha_lift = w.atan2(u.abs());
         let cl = alpha_lift * coef.0;
         let cd = cl * cl * coef.1 + self.cd_0;

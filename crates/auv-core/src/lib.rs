@@ -22,6 +22,7 @@ extern crate std;
 pub mod dual_n;
 pub mod error;
 pub mod integrate;
+pub mod lanes;
 pub mod real;
 pub mod system;
 
@@ -46,5 +47,6 @@ pub mod scenario;
 
 pub use dual_n::DualN;
 pub use error::Error;
+pub use lanes::Lanes;
 pub use real::{Dual, Real};
 pub use system::{Dynamics, OdeState, System};

@@ -78,9 +78,103 @@ pub trait Real:
             self
         }
     }
+
+    // Value-dependent choices. A scalar takes one branch; a group of simulations in SIMD lanes
+    // ([`crate::lanes::Lanes`]) evaluates both and selects lane by lane, so every lane gets
+    // the value its scalar run computes.
+
+    /// A constant of each simulated member (no derivative): `f64` for scalar types, one value
+    /// per lane for [`crate::lanes::Lanes`].
+    type Coef: Copy + Debug;
+    /// `self * c`: for scalar types exactly `self * c` with `c: f64`.
+    fn mul_coef(self, c: Self::Coef) -> Self;
+    /// `if cmp(self, rhs) { then } else { otherwise }`, on the value (NaN takes `otherwise`).
+    #[inline(always)]
+    fn select<const K: usize>(
+        self,
+        cmp: Cmp,
+        rhs: f64,
+        then: impl FnOnce() -> [Self; K],
+        otherwise: impl FnOnce() -> [Self; K],
+    ) -> [Self; K] {
+        if cmp.test(self.re(), rhs) {
+            then()
+        } else {
+            otherwise()
+        }
+    }
+    /// `if cmp(self, rhs) { then } else { otherwise }` for constants.
+    fn select_coef<const K: usize>(
+        self,
+        cmp: Cmp,
+        rhs: f64,
+        then: &[f64; K],
+        otherwise: &[f64; K],
+    ) -> [Self::Coef; K];
+    /// Constants computed from the values of `self` and `other` by `f`.
+    fn coef_from_re2<const K: usize>(
+        self,
+        other: Self,
+        f: impl Fn(f64, f64) -> [f64; K],
+    ) -> [Self::Coef; K];
 }
 
+/// A comparison of a value with a constant, for [`Real::select`]. False for NaN.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Cmp {
+    /// `x > c`.
+    Gt,
+    /// `x <= c`.
+    Le,
+}
+
+impl Cmp {
+    /// `x cmp c`.
+    #[inline(always)]
+    pub fn test(self, x: f64, c: f64) -> bool {
+        match self {
+            Cmp::Gt => x > c,
+            Cmp::Le => x <= c,
+        }
+    }
+}
+
+/// The [`Real`] items of a scalar type (one member): constants are `f64`, choices are branches.
+macro_rules! scalar_coef_items {
+    () => {
+        type Coef = f64;
+        #[inline(always)]
+        fn mul_coef(self, c: f64) -> Self {
+            self * c
+        }
+        #[inline(always)]
+        fn select_coef<const K: usize>(
+            self,
+            cmp: $crate::real::Cmp,
+            rhs: f64,
+            then: &[f64; K],
+            otherwise: &[f64; K],
+        ) -> [f64; K] {
+            if cmp.test(self.re(), rhs) {
+                *then
+            } else {
+                *otherwise
+            }
+        }
+        #[inline(always)]
+        fn coef_from_re2<const K: usize>(
+            self,
+            other: Self,
+            f: impl Fn(f64, f64) -> [f64; K],
+        ) -> [f64; K] {
+            f(self.re(), other.re())
+        }
+    };
+}
+pub(crate) use scalar_coef_items;
+
 impl Real for f64 {
+    scalar_coef_items!();
     #[inline(always)]
     fn from_f64(x: f64) -> Self {
         x
@@ -273,6 +367,7 @@ impl DivAssign for Dual {
 }
 
 impl Real for Dual {
+    scalar_coef_items!();
     #[inline(always)]
     fn from_f64(x: f64) -> Self {
         Self::cst(x)

@@ -62,10 +62,10 @@ impl StripSums {
         ]
     }
 
-    /// `(Σ a_i |a_i|, Σ a_i |a_i| x_i)` for `a_i = c + s x_i`.
+    /// `sign(a) Σ_i x_i^k`, `k = 0..3`, over the stations for `a_i = c + s x_i` (values
+    /// `cr`, `sr`): second group minus first group, `Σ_{i>=j} x^k - Σ_{i<j} x^k`.
     #[inline(always)]
-    pub fn sums<T: Real>(&self, c: T, s: T) -> (T, T) {
-        let (cr, sr) = (c.re(), s.re());
+    fn weights(&self, cr: f64, sr: f64) -> [f64; 4] {
         // `j`: the number of stations before the sign change, with `sign` the sign of the
         // others (that of `s`, as `a_i` grows with `i` when `s > 0`). Stations i < t, where
         // `a` vanishes at `i = t`, come first: j = ceil(t) clamped to the stations.
@@ -80,12 +80,18 @@ impl StripSums {
             (1.0, self.stations)
         };
         let p = self.partial(j);
-        // Second group minus first group: Σ_{i>=j} x^k - Σ_{i<j} x^k.
-        let d: [f64; 4] = core::array::from_fn(|k| sign * (self.total[k] - 2.0 * p[k]));
+        core::array::from_fn(|k| sign * (self.total[k] - 2.0 * p[k]))
+    }
+
+    /// `(Σ a_i |a_i|, Σ a_i |a_i| x_i)` for `a_i = c + s x_i`.
+    #[inline(always)]
+    pub fn sums<T: Real>(&self, c: T, s: T) -> (T, T) {
+        // The weights depend on the values of `c` and `s` (per lane for lanes).
+        let d = c.coef_from_re2(s, |cr, sr| self.weights(cr, sr));
         let (cc, cs, ss) = (c * c, c * s * 2.0, s * s);
         (
-            cc * d[0] + cs * d[1] + ss * d[2],
-            cc * d[1] + cs * d[2] + ss * d[3],
+            cc.mul_coef(d[0]) + cs.mul_coef(d[1]) + ss.mul_coef(d[2]),
+            cc.mul_coef(d[1]) + cs.mul_coef(d[2]) + ss.mul_coef(d[3]),
         )
     }
 }
