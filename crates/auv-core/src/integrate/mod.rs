@@ -3,6 +3,7 @@
 //! ([`tableau`]). [`simulate`] drives either over piecewise-constant inputs and produces
 //! outputs exactly at given, possibly non-uniform, sample times.
 
+pub mod ensemble;
 pub mod explicit_rk;
 pub mod tableau;
 
