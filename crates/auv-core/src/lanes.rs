@@ -17,6 +17,8 @@ use num_traits::{One, Zero};
 
 use crate::real::{Cmp, Real};
 
+mod sincos;
+
 /// `N` values, one per simulated member (lane).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Lanes<const N: usize>(pub [f64; N]);
@@ -207,10 +209,8 @@ impl<const N: usize> Real for Lanes<N> {
     }
     #[inline(always)]
     fn sin_cos(self) -> (Self, Self) {
-        let (mut s, mut c) = (self.0, self.0);
-        for l in 0..N {
-            (s[l], c[l]) = <f64 as Real>::sin_cos(self.0[l]);
-        }
+        // `libm::sincos` per lane, its polynomials for all lanes at once.
+        let (s, c) = sincos::sin_cos(self.0);
         (Self(s), Self(c))
     }
     #[inline(always)]
