@@ -112,10 +112,11 @@ fn best<R>(reps: usize, mut f: impl FnMut() -> R) -> (f64, R) {
 
 fn widths() -> Vec<Width> {
     let mut w = vec![Width::Portable];
-    match Width::detect() {
-        Width::Avx512 => w.extend([Width::Avx2, Width::Avx512]),
-        Width::Avx2 => w.push(Width::Avx2),
-        Width::Portable => {}
+    if Width::detect() == Width::Avx2 {
+        w.push(Width::Avx2);
+    }
+    if Width::avx512_available() {
+        w.push(Width::Avx512);
     }
     w
 }

@@ -219,7 +219,12 @@ impl<const N: usize> Real for Lanes<N> {
     }
     #[inline(always)]
     fn clamp_re(self, lo: f64, hi: f64) -> Self {
-        self.map(|x| x.clamp_re(lo, hi))
+        // `if x < lo { lo } else if x > hi { hi } else { x }` (the f64 default, NaN kept)
+        // as two selects, which vectorise.
+        self.map(|x| {
+            let below_hi = if x > hi { hi } else { x };
+            if x < lo { lo } else { below_hi }
+        })
     }
 
     #[inline(always)]

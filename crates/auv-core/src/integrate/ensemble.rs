@@ -3,7 +3,7 @@
 //! [`super::Rk4`] computes for its member (the same operations in the same order).
 //!
 //! [`rk4_step`] steps one group of lanes; [`rk4_members`] integrates any number of members
-//! in groups of the widest lanes the processor runs (chosen at run time, see [`Width`]).
+//! in groups of lanes whose width is chosen at run time (AVX2 when present, see [`Width`]).
 
 use nalgebra::SVector;
 
@@ -97,18 +97,32 @@ impl Width {
         }
     }
 
-    /// The widest code this processor runs.
+    /// The code to run on this processor: AVX2 when it has it, else the portable code.
+    /// AVX-512F is not chosen: on the development machine its 8 lanes ran the plain model at
+    /// less than half the rate of AVX2's 4 and REMUS at the same rate (`ensemble_speed`
+    /// example); [`Width::avx512_available`] tells whether it can be asked for.
     pub fn detect() -> Self {
         #[cfg(all(feature = "std", target_arch = "x86_64"))]
         {
-            if std::is_x86_feature_detected!("avx512f") {
-                return Width::Avx512;
-            }
             if std::is_x86_feature_detected!("avx2") {
                 return Width::Avx2;
             }
         }
         Width::Portable
+    }
+}
+
+impl Width {
+    /// True when this processor runs [`Width::Avx512`].
+    pub fn avx512_available() -> bool {
+        #[cfg(all(feature = "std", target_arch = "x86_64"))]
+        {
+            std::is_x86_feature_detected!("avx512f")
+        }
+        #[cfg(not(all(feature = "std", target_arch = "x86_64")))]
+        {
+            false
+        }
     }
 }
 

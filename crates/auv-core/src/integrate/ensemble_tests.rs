@@ -246,7 +246,7 @@ fn members_at_every_width_are_scalar_runs() {
     if Width::detect() != Width::Portable {
         widths.push(Width::Avx2);
     }
-    if Width::detect() == Width::Avx512 {
+    if Width::avx512_available() {
         widths.push(Width::Avx512);
     }
     for w in widths {
