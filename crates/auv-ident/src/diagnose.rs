@@ -336,13 +336,16 @@ fn place_timing(
 /// gains still add up to the models' difference, and the held-out outputs place no switch).
 fn own_phases(
     stage: &Stage,
-    commands: &[String],
-    grid: &[f64],
-    train: &[Experiment],
-    valid: &[Experiment],
-    settings: &FitSettings,
+    on: &Placing,
     reference: Option<&plausibility::Reference>,
 ) -> OwnPhases {
+    let Placing {
+        commands,
+        grid,
+        train,
+        valid,
+        settings,
+    } = *on;
     // A dead time acts on the data as well: its switches are not the logged ones.
     if !stage.chain.profiled_effects().is_empty() {
         return OwnPhases::NotTried;
@@ -417,6 +420,46 @@ fn keep_wider_errors(fit: &mut oe::OeReport, before: &oe::OeReport) {
             fit.std_errors[j] = old;
             fit.ci95[j] = (fit.params[j] - tq * old, fit.params[j] + tq * old);
         }
+    }
+}
+
+/// What [`own_phases`] places the switches with: the commands, the common phase's grid, the
+/// original training and held-out data, the search's settings.
+#[derive(Clone, Copy)]
+struct Placing<'a> {
+    commands: &'a [String],
+    grid: &'a [f64],
+    train: &'a [Experiment],
+    valid: &'a [Experiment],
+    settings: &'a FitSettings<'a>,
+}
+
+/// `st` with each switch at its own phase ([`own_phases`]), its phase's entry in `profiled`
+/// updated, and the symptom `symptoms` gets (`which`: the fit's words). True when placed.
+fn place_own(
+    st: &mut Stage,
+    profiled: &mut [(String, f64, (f64, f64))],
+    which: &str,
+    on: &Placing,
+    reference: &plausibility::Reference,
+    symptoms: &mut Vec<String>,
+) -> bool {
+    match own_phases(st, on, Some(reference)) {
+        OwnPhases::Placed(better, se, iv, phases) => {
+            *st = *better;
+            if let Some(p) = profiled.iter_mut().find(|p| p.0 == timing::PHASE) {
+                (p.1, p.2) = (se, iv);
+            }
+            symptoms.push(timing::each_sentence(which, phases));
+            true
+        }
+        OwnPhases::Implausible(why) => {
+            symptoms.push(format!(
+                "the {which} fit with each command switch at its own phase is implausible ({why}): it keeps the common phase"
+            ));
+            false
+        }
+        OwnPhases::NotTried => false,
     }
 }
 
@@ -838,51 +881,36 @@ pub fn diagnose(
     let mut nominal = nominal;
     let mut nominal_profiled = nominal_profiled;
     if let Some(grid) = timing_grid.as_ref().filter(|_| timing_placed) {
-        let mut place = |st: &mut Stage, prof: &mut Vec<_>, reference, which: &str| match own_phases(
-            st,
-            &commands,
+        let on = Placing {
+            commands: &commands,
             grid,
-            &train,
-            &valid,
-            &settings,
-            Some(reference),
-        ) {
-            OwnPhases::Placed(better, se, iv, phases) => {
-                *st = *better;
-                if let Some(p) = prof
-                    .iter_mut()
-                    .find(|p: &&mut (String, f64, (f64, f64))| p.0 == timing::PHASE)
-                {
-                    (p.1, p.2) = (se, iv);
-                }
-                symptoms_text.push(timing::each_sentence(which, phases));
-                true
-            }
-            OwnPhases::Implausible(why) => {
-                symptoms_text.push(format!(
-                        "the {which} fit with each command switch at its own phase is implausible ({why}): it keeps the common phase"
-                    ));
-                false
-            }
-            OwnPhases::NotTried => false,
+            train: &train,
+            valid: &valid,
+            settings: &settings,
         };
+        let words = &mut symptoms_text;
         if findings.is_empty() {
-            if place(
-                &mut stage,
-                &mut profiled,
-                &reference,
-                "reported (nominal) model's",
-            ) {
+            let which = "reported (nominal) model's";
+            if place_own(&mut stage, &mut profiled, which, &on, &reference, words) {
                 nominal = stage.clone();
                 nominal_profiled = profiled.clone();
             }
         } else {
-            place(&mut stage, &mut profiled, &reference, "extended model's");
-            place(
+            place_own(
+                &mut stage,
+                &mut profiled,
+                "extended model's",
+                &on,
+                &reference,
+                words,
+            );
+            place_own(
                 &mut nominal,
                 &mut nominal_profiled,
-                &prior,
                 "nominal model's",
+                &on,
+                &prior,
+                words,
             );
         }
     }
