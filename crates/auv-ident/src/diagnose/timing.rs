@@ -255,7 +255,8 @@ fn switch_rows(exp: &Experiment, inputs: &[String]) -> Result<Vec<usize>> {
 /// [`WINDOW_ROWS`] of them (weights `1 / sigma^2` per output, `sigma` in the model's output
 /// order) is kept, and its simulation carries the state to the next switch. Only the rows
 /// before the next switch place a switch: later ones depend on the later switch as well. A
-/// switch whose simulations fail keeps the common phase.
+/// phase whose simulation fails is passed over; an error when no phase of a switch simulates
+/// (the reported fit then keeps the common phase).
 #[allow(clippy::too_many_arguments)]
 pub fn fit_each(
     model: &dyn OeModel,
