@@ -205,11 +205,6 @@ impl Deviations {
         self.0.push((key, rows));
     }
 
-    /// True when no experiment has any.
-    pub fn is_empty(&self) -> bool {
-        self.0.is_empty()
-    }
-
     /// Every switch's phase `common + deviation` (of every experiment), for the symptoms.
     pub fn phases(&self, common: f64) -> Vec<f64> {
         self.0
