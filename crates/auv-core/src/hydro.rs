@@ -125,6 +125,19 @@ impl Crossflow {
     /// same forces to rounding.
     #[inline(always)]
     pub fn force_closed_form<T: Real>(&self, sums: &StripSums, nu_r: &[T; 6], rho: f64) -> [T; 6] {
+        let k = self.factors(rho, sums.spacing_m()).map(T::coef);
+        self.force_closed_form_k(sums, nu_r, &k)
+    }
+
+    /// [`Crossflow::force_closed_form`] with the factors [`Crossflow::factors`] given (one per
+    /// member when members in lanes differ in `cd_2d`).
+    #[inline(always)]
+    pub fn force_closed_form_k<T: Real>(
+        &self,
+        sums: &StripSums,
+        nu_r: &[T; 6],
+        k: &[T::Coef; 3],
+    ) -> [T; 6] {
         let (v, w, q, r) = (nu_r[1], nu_r[2], nu_r[4], nu_r[5]);
         let (y, nn) = sums.sums(v, r);
         let (z, m) = if self.vertical {
@@ -132,17 +145,31 @@ impl Crossflow {
         } else {
             (T::zero(), T::zero())
         };
-        self.scale(y, nn, z, m, rho, sums.spacing_m())
+        Self::scale(y, nn, z, m, k)
     }
 
-    /// `[0 Y Z 0 M N]` from the station sums of `a|a|` and `a|a| x` of both planes, station
-    /// spacing `dx`.
+    /// The factors `[k_y, k_z, -k_z]` of the station sums for water density `rho` (kg/m^3) and
+    /// station spacing `dx` (m): `k_y = -rho/2 h C_d dx`, `k_z = -rho/2 b C_d dx`.
     #[inline(always)]
-    fn scale<T: Real>(&self, y: T, nn: T, z: T, m: T, rho: f64, dx: f64) -> [T; 6] {
+    pub fn factors(&self, rho: f64, dx: f64) -> [f64; 3] {
         let ky = -0.5 * rho * self.height_m * self.cd_2d * dx;
         let kz = -0.5 * rho * self.width_m * self.cd_2d * dx;
+        [ky, kz, -kz]
+    }
+
+    /// `[0 Y Z 0 M N]` from the station sums of `a|a|` and `a|a| x` of both planes and the
+    /// factors `k` ([`Crossflow::factors`]).
+    #[inline(always)]
+    fn scale<T: Real>(y: T, nn: T, z: T, m: T, k: &[T::Coef; 3]) -> [T; 6] {
         // Moment of a heave force at x: M = -x Z.
-        [T::zero(), y * ky, z * kz, T::zero(), m * (-kz), nn * ky]
+        [
+            T::zero(),
+            y.mul_coef(k[0]),
+            z.mul_coef(k[1]),
+            T::zero(),
+            m.mul_coef(k[2]),
+            nn.mul_coef(k[0]),
+        ]
     }
 
     /// [`Crossflow::force`] with the station spacing `dx` given.
@@ -184,7 +211,7 @@ impl Crossflow {
                 x += dx;
             }
         }
-        self.scale(y, nn, z, m, rho, dx)
+        Self::scale(y, nn, z, m, &self.factors(rho, dx).map(T::coef))
     }
 }
 
@@ -366,6 +393,29 @@ impl Damping {
     /// and its square `ur2` given.
     #[inline(always)]
     pub fn force_at<T: Real>(&self, nu_r: &[T; 6], ur2: T, ur: T, rho: f64) -> [T; 6] {
+        let k = self.crossflow_factors(rho).map(T::coef);
+        self.force_at_k(nu_r, ur2, ur, rho, &k)
+    }
+
+    /// The cross-flow term's factors [`Crossflow::factors`] at water density `rho` (zeros
+    /// without cross-flow drag).
+    #[inline(always)]
+    pub fn crossflow_factors(&self, rho: f64) -> [f64; 3] {
+        self.crossflow
+            .map_or([0.0; 3], |c| c.factors(rho, self.strip_sums.spacing_m()))
+    }
+
+    /// [`Damping::force_at`] with the cross-flow factors `cross_k`
+    /// ([`Damping::crossflow_factors`]) given: one per member in lanes.
+    #[inline(always)]
+    pub fn force_at_k<T: Real>(
+        &self,
+        nu_r: &[T; 6],
+        ur2: T,
+        ur: T,
+        rho: f64,
+        cross_k: &[T::Coef; 3],
+    ) -> [T; 6] {
         let mut f = [T::zero(); 6];
         if self.linear_diagonal {
             if self.decay_rate_spm != 0.0 {
@@ -403,7 +453,7 @@ impl Damping {
         }
         if let Some(cf) = &self.crossflow {
             // The station sums in closed form: the same force as `Crossflow::force`'s loop.
-            let c = cf.force_closed_form(&self.strip_sums, nu_r, rho);
+            let c = cf.force_closed_form_k(&self.strip_sums, nu_r, cross_k);
             f[1] += c[1];
             f[2] += c[2];
             f[4] += c[4];

@@ -19,8 +19,10 @@ use crate::real::{Cmp, Real};
 
 mod sincos;
 
-/// `N` values, one per simulated member (lane).
+/// `N` values, one per simulated member (lane). `repr(transparent)`: a vector of `Lanes` is
+/// laid out as `N` consecutive `f64` per component (see the [`OdeState`] impl).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(transparent)]
 pub struct Lanes<const N: usize>(pub [f64; N]);
 
 impl<const N: usize> Lanes<N> {
@@ -62,6 +64,31 @@ impl<const N: usize> Lanes<N> {
             "lane-dependent value used as one scalar (write the choice with Real::select)"
         );
         v
+    }
+}
+
+/// A state of `N` lanes is `NX * N` components for the integrators, component-major (lane `l`
+/// of component `m` at `m * N + l`): their updates are component by component, so each lane
+/// gets the operations its scalar run gets.
+impl<const NX: usize, const N: usize> crate::system::OdeState for nalgebra::SVector<Lanes<N>, NX> {
+    #[inline(always)]
+    fn as_slice(&self) -> &[f64] {
+        let s: &[Lanes<N>] = nalgebra::Matrix::as_slice(self);
+        // SAFETY: `Lanes<N>` is `repr(transparent)` over `[f64; N]`, so `NX` contiguous
+        // `Lanes<N>` are `NX * N` contiguous, aligned `f64`; the borrow is the same.
+        #[allow(unsafe_code)]
+        unsafe {
+            core::slice::from_raw_parts(s.as_ptr().cast::<f64>(), NX * N)
+        }
+    }
+    #[inline(always)]
+    fn as_mut_slice(&mut self) -> &mut [f64] {
+        let s: &mut [Lanes<N>] = nalgebra::Matrix::as_mut_slice(self);
+        // SAFETY: as in `as_slice`; the unique borrow is passed on.
+        #[allow(unsafe_code)]
+        unsafe {
+            core::slice::from_raw_parts_mut(s.as_mut_ptr().cast::<f64>(), NX * N)
+        }
     }
 }
 
@@ -230,6 +257,14 @@ impl<const N: usize> Real for Lanes<N> {
     #[inline(always)]
     fn mul_coef(self, c: Self) -> Self {
         self * c
+    }
+    #[inline(always)]
+    fn coef(x: f64) -> Self {
+        Self::splat(x)
+    }
+    #[inline(always)]
+    fn from_coef(c: Self) -> Self {
+        c
     }
     /// Both branches evaluated, each lane taking the one its scalar run takes.
     #[inline(always)]

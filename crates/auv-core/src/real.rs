@@ -88,6 +88,10 @@ pub trait Real:
     type Coef: Copy + Debug;
     /// `self * c`: for scalar types exactly `self * c` with `c: f64`.
     fn mul_coef(self, c: Self::Coef) -> Self;
+    /// The constant `x` of every member.
+    fn coef(x: f64) -> Self::Coef;
+    /// The constant `c` as a value (no derivative): for scalar types [`Real::from_f64`].
+    fn from_coef(c: Self::Coef) -> Self;
     /// `if cmp(self, rhs) { then } else { otherwise }`, on the value (NaN takes `otherwise`).
     #[inline(always)]
     fn select<const K: usize>(
@@ -146,6 +150,14 @@ macro_rules! scalar_coef_items {
         #[inline(always)]
         fn mul_coef(self, c: f64) -> Self {
             self * c
+        }
+        #[inline(always)]
+        fn coef(x: f64) -> f64 {
+            x
+        }
+        #[inline(always)]
+        fn from_coef(c: f64) -> Self {
+            Self::from_f64(c)
         }
         #[inline(always)]
         fn select_coef<const K: usize>(

@@ -14,6 +14,7 @@ pub mod closed_loop;
 pub mod columns;
 pub mod dispersion;
 pub mod error;
+mod lanes;
 pub mod metrics;
 pub mod paths;
 pub mod rng;

@@ -165,6 +165,28 @@ impl Current {
     }
 }
 
+/// The constants in which members simulated together in lanes may differ: `C` is `f64` for
+/// one member, one value per lane for [`crate::lanes::Lanes`] (see [`Real::Coef`]). Everything
+/// else of the vehicle is shared by the lanes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MemberConsts<C> {
+    /// The current in NED, m/s ([`Current::ned`]).
+    pub current_ned: [C; 3],
+    /// The cross-flow drag factors ([`crate::hydro::Crossflow::factors`]).
+    pub crossflow: [C; 3],
+}
+
+impl<C: Copy> MemberConsts<C> {
+    /// Each constant mapped by `f`.
+    #[inline(always)]
+    pub fn map<D>(self, f: impl Fn(C) -> D) -> MemberConsts<D> {
+        MemberConsts {
+            current_ned: self.current_ned.map(&f),
+            crossflow: self.crossflow.map(&f),
+        }
+    }
+}
+
 /// The physical building blocks of a vehicle, for [`Vehicle::from_parts`].
 #[derive(Debug, Clone)]
 pub struct VehicleParts<'a> {
@@ -468,12 +490,42 @@ impl Vehicle {
         a: &[T; MAX_ACTUATORS],
         u: &[T; MAX_ACTUATORS],
     ) -> ([T; 6], [T; MAX_ACTUATORS]) {
+        let mc = self.member_consts().map(T::coef);
+        self.body_rates_with(ned_from_body, nu, a, u, &mc)
+    }
+
+    /// This vehicle's own [`MemberConsts`].
+    #[inline(always)]
+    pub fn member_consts(&self) -> MemberConsts<f64> {
+        MemberConsts {
+            current_ned: self.current_ned,
+            crossflow: self.damping.crossflow_factors(self.rho),
+        }
+    }
+
+    /// True when the vehicle has a current (its right-hand side takes the current's terms).
+    pub fn has_current(&self) -> bool {
+        self.has_current
+    }
+
+    /// [`Vehicle::body_rates`] with the member constants `mc` given (for members in lanes:
+    /// each lane's own current and cross-flow factors). The current's terms are taken when
+    /// this vehicle has a current ([`Vehicle::has_current`]).
+    #[inline(always)]
+    pub fn body_rates_with<T: Real>(
+        &self,
+        ned_from_body: &Mat3<T>,
+        nu: &[T; 6],
+        a: &[T; MAX_ACTUATORS],
+        u: &[T; MAX_ACTUATORS],
+        mc: &MemberConsts<T::Coef>,
+    ) -> ([T; 6], [T; MAX_ACTUATORS]) {
         let r = ned_from_body;
         let down = [r[2][0], r[2][1], r[2][2]];
         let mut nu_r = *nu;
         let mut nu_c_dot = [T::zero(); 3];
         if self.has_current {
-            let vc_n = self.current_ned.map(T::from_f64);
+            let vc_n = mc.current_ned.map(T::from_coef);
             let vc = mat3_tr_mul_vec(r, &vc_n);
             for i in 0..3 {
                 nu_r[i] -= vc[i];
@@ -494,7 +546,9 @@ impl Vehicle {
             ur2.sqrt()
         };
         let speeds = Speeds { ur2, ur, ug };
-        let mut rhs = self.damping.force_at(&nu_r, ur2, ur, self.rho);
+        let mut rhs = self
+            .damping
+            .force_at_k(&nu_r, ur2, ur, self.rho, &mc.crossflow);
         let p = self.m_mul.mul_vec(&nu_r);
         let c = coriolis_from_momenta(&[p[0], p[1], p[2]], &[p[3], p[4], p[5]], &nu_r);
         let g = self.restoring_terms.g(&down);
@@ -603,13 +657,28 @@ impl Dynamics<20, 8> for Vehicle {
     // hand-written RK4 does (four copies in an RK4 step; see `benches/dynamics.rs`).
     #[inline(always)]
     fn f<T: Real>(&self, x: &SVector<T, 20>, u: &SVector<T, 8>) -> SVector<T, 20> {
+        let mc = self.member_consts().map(T::coef);
+        self.f_with(x, u, &mc)
+    }
+}
+
+impl Vehicle {
+    /// The Euler model's right-hand side ([`Dynamics::f`]) with the member constants `mc`
+    /// given ([`Vehicle::body_rates_with`]).
+    #[inline(always)]
+    pub fn f_with<T: Real>(
+        &self,
+        x: &SVector<T, 20>,
+        u: &SVector<T, 8>,
+        mc: &MemberConsts<T::Coef>,
+    ) -> SVector<T, 20> {
         let tr = EulerTrig::new(x[idx::PHI], x[idx::THETA], x[idx::PSI]);
         let r = tr.ned_from_body();
         let nu: [T; 6] = core::array::from_fn(|i| x[idx::U + i]);
         // The actuator states and commands in place (fixed lengths: no copies, no checks).
         let a = fixed::<T, MAX_ACTUATORS>(&x.as_slice()[idx::ACT..]);
         let uu = fixed::<T, MAX_ACTUATORS>(u.as_slice());
-        let (nu_dot, a_dot) = self.body_rates(&r, &nu, a, uu);
+        let (nu_dot, a_dot) = self.body_rates_with(&r, &nu, a, uu, mc);
         let p_dot = mat3_mul_vec(&r, &[nu[0], nu[1], nu[2]]);
         let e_dot = tr.euler_rates(&[nu[3], nu[4], nu[5]]);
         let mut dx = SVector::<T, 20>::zeros();

@@ -39,25 +39,15 @@ impl Scenario {
         let schedule = &mut self.schedule;
         let times = &self.sample_times;
         // Simulate in chunks of samples so that a stop request is honoured promptly.
-        const CHUNK: usize = 2048;
         let mut diverged = None;
         let mut emit = |t: f64,
                         x: &SVector<f64, NX>,
                         u: &SVector<f64, NU>,
                         loops: &[FeedbackLoop<NX>]|
          -> bool {
-            if let Some((k, v)) = x.iter().enumerate().find(|(_, v)| v.abs() > DIVERGED) {
+            if let Err((k, v)) = fill_row(&mut row, sys, n_in, refs.clone(), t, x, u, loops) {
                 diverged = Some((t, k, *v));
                 return false;
-            }
-            row[0] = t;
-            row[1..13].copy_from_slice(&x.as_slice()[..12]);
-            for (k, a) in sys.actuators().iter().enumerate().take(n_in) {
-                row[13 + k] = u[k];
-                row[13 + n_in + k] = a.acting(x[idx::ACT + k], u[k]);
-            }
-            for (j, l) in refs.clone().zip(loops) {
-                row[j] = l.reference(t);
             }
             samples += 1;
             out(&row)
@@ -117,6 +107,40 @@ impl Scenario {
         Ok(RunInfo { stats, samples })
     }
 }
+
+/// Writes the output row of time `t`, state `x`, input `u` and loops `loops` (their
+/// references in the columns `refs`), or returns the first state component beyond
+/// [`DIVERGED`] (index, value) without writing.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub(super) fn fill_row<'x>(
+    row: &mut [f64],
+    sys: &Vehicle,
+    n_in: usize,
+    refs: core::ops::Range<usize>,
+    t: f64,
+    x: &'x SVector<f64, NX>,
+    u: &SVector<f64, NU>,
+    loops: &[FeedbackLoop<NX>],
+) -> Result<(), (usize, &'x f64)> {
+    if let Some(bad) = x.iter().enumerate().find(|(_, v)| v.abs() > DIVERGED) {
+        return Err(bad);
+    }
+    row[0] = t;
+    row[1..13].copy_from_slice(&x.as_slice()[..12]);
+    for (k, a) in sys.actuators().iter().enumerate().take(n_in) {
+        row[13 + k] = u[k];
+        row[13 + n_in + k] = a.acting(x[idx::ACT + k], u[k]);
+    }
+    for (j, l) in refs.zip(loops) {
+        row[j] = l.reference(t);
+    }
+    Ok(())
+}
+
+/// Output samples per call of `simulate` (a stop request is honoured between them); the
+/// lanes' runner uses the same chunks, so its segments, and so its results, are the same.
+pub(super) const CHUNK: usize = 2048;
 
 fn run_chunks<I, F>(
     sys: &Vehicle,

@@ -330,9 +330,9 @@ impl SweepPlan {
         Scenario::build(&spec, &params, self.logged.as_ref())
     }
 
-    /// Runs member `run` of the sweep with seed `seed`. Every output row goes to `rows`
-    /// (which returns `false` to stop the run, e.g. on interruption).
-    pub fn run<F: FnMut(&[f64]) -> bool>(&self, seed: u64, run: u64, mut rows: F) -> RunOutcome {
+    /// The outcome of run `run` before it runs (drawn values, NaN metrics) and its scenario,
+    /// or the outcome of a drawn scenario that does not build.
+    fn prepare(&self, seed: u64, run: u64) -> Result<(RunOutcome, Scenario), RunOutcome> {
         let draws = self.draws(seed, run);
         let mut outcome = RunOutcome {
             run,
@@ -341,18 +341,30 @@ impl SweepPlan {
             failure: None,
             stopped: false,
         };
-        let mut scenario = match self.scenario(&outcome.draws) {
-            Ok(s) => s,
+        match self.scenario(&outcome.draws) {
+            Ok(s) => Ok((outcome, s)),
             Err(e) => {
                 outcome.failure = Some(format!("invalid drawn scenario: {e}"));
-                return outcome;
+                Err(outcome)
             }
-        };
-        let mut states: Vec<MetricState<'_>> = self
-            .metrics
+        }
+    }
+
+    fn metric_states(&self) -> Vec<MetricState<'_>> {
+        self.metrics
             .iter()
             .map(|(_, m)| MetricState::new(m))
-            .collect();
+            .collect()
+    }
+
+    /// Runs member `run` of the sweep with seed `seed`. Every output row goes to `rows`
+    /// (which returns `false` to stop the run, e.g. on interruption).
+    pub fn run<F: FnMut(&[f64]) -> bool>(&self, seed: u64, run: u64, mut rows: F) -> RunOutcome {
+        let (mut outcome, mut scenario) = match self.prepare(seed, run) {
+            Ok(p) => p,
+            Err(failed) => return failed,
+        };
+        let mut states = self.metric_states();
         let result = scenario.run(|row| {
             for s in &mut states {
                 s.observe(row[0], row);
@@ -370,4 +382,126 @@ impl SweepPlan {
         }
         outcome
     }
+
+    /// Why the runs of this sweep cannot share SIMD lanes, in a sentence (`None`: they can,
+    /// [`SweepPlan::run_group`] runs them in groups). Lanes share the vehicle's parameters
+    /// except the current and `damping.crossflow.cd_2d`, and their integration steps.
+    pub fn lanes_blocked(&self) -> Option<String> {
+        if matches!(self.spec.integrator.method, Method::Rk45) {
+            return Some(
+                "the adaptive integrator (`rk45`) chooses each run's own steps".to_string(),
+            );
+        }
+        let shared = self.dispersed.iter().find(|d| {
+            d.path
+                .strip_prefix("vehicle.")
+                .is_some_and(|p| !LANE_VEHICLE_PATHS.contains(&p))
+        });
+        if let Some(d) = shared {
+            return Some(format!(
+                "`{}` is dispersed, and runs in lanes share every vehicle parameter but {}",
+                d.path,
+                LANE_VEHICLE_PATHS.join(", ")
+            ));
+        }
+        None
+    }
+
+    /// Runs the members `runs` of the sweep with seed `seed`, in groups of SIMD lanes when the
+    /// sweep allows it ([`SweepPlan::lanes_blocked`]) and the processor has AVX2, else one by
+    /// one; `stop` is asked now and then (a stopped run is marked so). Each outcome, in the
+    /// order of `runs`, is bit for bit [`SweepPlan::run`]'s.
+    pub fn run_group(&self, seed: u64, runs: &[u64], stop: &dyn Fn() -> bool) -> Vec<RunOutcome> {
+        if self.lanes_blocked().is_none() {
+            #[cfg(all(feature = "std", target_arch = "x86_64"))]
+            if crate::integrate::ensemble::Width::detect()
+                == crate::integrate::ensemble::Width::Avx2
+            {
+                // SAFETY: the processor has AVX2 (detected above).
+                #[allow(unsafe_code)]
+                return unsafe { self.run_group_avx2(seed, runs, stop) };
+            }
+        }
+        self.run_alone(seed, runs, stop)
+    }
+
+    /// Members per group of [`SweepPlan::run_group`] on this processor (1: one by one).
+    pub fn group_lanes(&self) -> usize {
+        #[cfg(all(feature = "std", target_arch = "x86_64"))]
+        if self.lanes_blocked().is_none()
+            && crate::integrate::ensemble::Width::detect()
+                == crate::integrate::ensemble::Width::Avx2
+        {
+            return 4;
+        }
+        1
+    }
+
+    /// [`SweepPlan::run_group_in`] at 4 lanes, compiled for AVX2 (no FMA).
+    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    #[target_feature(enable = "avx2")]
+    fn run_group_avx2(&self, seed: u64, runs: &[u64], stop: &dyn Fn() -> bool) -> Vec<RunOutcome> {
+        self.run_group_in::<4>(seed, runs, stop)
+    }
+
+    fn run_alone(&self, seed: u64, runs: &[u64], stop: &dyn Fn() -> bool) -> Vec<RunOutcome> {
+        runs.iter()
+            .map(|&r| self.run(seed, r, |_| !stop()))
+            .collect()
+    }
+
+    /// [`SweepPlan::run_group`] in groups of `L` lanes (the last padded with copies of its last
+    /// member) with the code compiled for the baseline instructions, whether or not
+    /// [`SweepPlan::lanes_blocked`]: a group whose members cannot share lanes runs them alone.
+    #[inline(always)]
+    pub fn run_group_in<const L: usize>(
+        &self,
+        seed: u64,
+        runs: &[u64],
+        stop: &dyn Fn() -> bool,
+    ) -> Vec<RunOutcome> {
+        let mut out = Vec::with_capacity(runs.len());
+        for group in runs.chunks(L) {
+            let mut outcomes = Vec::with_capacity(L);
+            let mut scenarios = Vec::with_capacity(L);
+            for &r in group {
+                match self.prepare(seed, r) {
+                    Ok((o, s)) => {
+                        outcomes.push(o);
+                        scenarios.push(s);
+                    }
+                    Err(failed) => outcomes.push(failed),
+                }
+            }
+            if scenarios.len() < group.len() || self.lanes_blocked().is_some() {
+                out.extend(self.run_alone(seed, group, stop));
+                continue;
+            }
+            while scenarios.len() < L {
+                let last = scenarios[scenarios.len() - 1].clone();
+                scenarios.push(last);
+            }
+            let mut states: Vec<Vec<MetricState<'_>>> =
+                (0..L).map(|_| self.metric_states()).collect();
+            match super::lanes::run_together::<L>(&mut scenarios, &mut states, stop) {
+                super::lanes::Together::Done => {
+                    for (o, st) in outcomes.iter_mut().zip(&states) {
+                        for (v, s) in o.metrics.iter_mut().zip(st) {
+                            *v = s.finish();
+                        }
+                    }
+                    out.extend(outcomes);
+                }
+                super::lanes::Together::Stopped => out.extend(outcomes.into_iter().map(|mut o| {
+                    o.stopped = true;
+                    o
+                })),
+                super::lanes::Together::Apart => out.extend(self.run_alone(seed, group, stop)),
+            }
+        }
+        out
+    }
 }
+
+/// The vehicle parameters (paths under `vehicle.`) in which runs in lanes may differ.
+const LANE_VEHICLE_PATHS: &[&str] = &["damping.crossflow.cd_2d"];
