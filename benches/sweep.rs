@@ -50,7 +50,13 @@ fn binary() -> PathBuf {
 }
 
 fn spawn(bin: &Path, runs: u64, jobs: u32, seed: u64, out: &Path) -> Child {
+    spawn_lanes(bin, runs, jobs, seed, out, true)
+}
+
+/// [`spawn`], in SIMD lanes or (`lanes` false: `AUV_SWEEP_LANES=0`) one run at a time.
+fn spawn_lanes(bin: &Path, runs: u64, jobs: u32, seed: u64, out: &Path, lanes: bool) -> Child {
     Command::new(bin)
+        .env("AUV_SWEEP_LANES", if lanes { "1" } else { "0" })
         .args(["sweep"])
         .arg(root().join("scenarios/remus100_turn_current.toml"))
         .args([
@@ -82,9 +88,21 @@ fn recorded(out: &Path) -> (u64, f64) {
 
 /// Wall-clock runs/s of one sweep, its peak RSS and its CPU seconds.
 fn one(bin: &Path, tmp: &Path, name: &str, runs: u64, jobs: u32) -> (f64, u64, f64) {
+    one_lanes(bin, tmp, name, runs, jobs, true)
+}
+
+/// [`one`], in lanes or one run at a time.
+fn one_lanes(
+    bin: &Path,
+    tmp: &Path,
+    name: &str,
+    runs: u64,
+    jobs: u32,
+    lanes: bool,
+) -> (f64, u64, f64) {
     let out = tmp.join(name);
     let t = Instant::now();
-    let status = spawn(bin, runs, jobs, 1, &out).wait().unwrap();
+    let status = spawn_lanes(bin, runs, jobs, 1, &out, lanes).wait().unwrap();
     let secs = t.elapsed().as_secs_f64();
     assert!(status.success(), "sweep {name} failed");
     let (rss, cpu) = recorded(&out);
@@ -127,8 +145,19 @@ fn main() {
     let (mut r1, mut r2, mut rp) = (0.0_f64, 0.0_f64, 0.0_f64);
     let (mut c1, mut c2, mut cp) = (f64::INFINITY, f64::INFINITY, f64::INFINITY);
     let (mut rss1, mut rss2) = (0, 0);
+    let (mut rs, mut cs) = (0.0_f64, f64::INFINITY);
     for k in 0..rounds {
+        // The scalar sweep of the same runs (one run at a time), the lanes' baseline.
+        let (s, _, csc) = one_lanes(&bin, tmp, &format!("scalar_{k}"), runs, 1, false);
+        let same = std::fs::read(tmp.join(format!("scalar_{k}/summary.csv"))).unwrap();
         let (a, m1, ca) = one(&bin, tmp, &format!("jobs1_{k}"), runs, 1);
+        let lanes = std::fs::read(tmp.join(format!("jobs1_{k}/summary.csv"))).unwrap();
+        assert!(
+            same == lanes,
+            "the summary in lanes is the scalar one, byte for byte"
+        );
+        rs = rs.max(s);
+        cs = cs.min(csc);
         let (b, m2, cb) = one(&bin, tmp, &format!("jobs2_{k}"), runs, 2);
         let (c, cc) = pair(&bin, tmp, &format!("pair_{k}"), runs);
         println!(
@@ -154,7 +183,20 @@ fn main() {
     let eff = r2 / rp;
     let mem = rss2 as f64 / rss_small as f64;
     println!("{:<44} {:>10}", "", "runs/s");
-    println!("{:<44} {:>10.1}", "--jobs 1", r1);
+    println!(
+        "{:<44} {:>10.1}",
+        "--jobs 1, one run at a time (scalar)", rs
+    );
+    println!(
+        "{:<44} {:>10.1}",
+        "--jobs 1 (SIMD lanes when available)", r1
+    );
+    println!(
+        "{:<44} {:>9.2}x  (CPU per run {:.2}x; target >= 3x)",
+        "lanes / scalar, --jobs 1",
+        r1 / rs,
+        cs / c1
+    );
     println!("{:<44} {:>10.1}", "--jobs 2", r2);
     println!(
         "{:<44} {:>10.1}",

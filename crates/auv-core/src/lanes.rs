@@ -17,6 +17,7 @@ use num_traits::{One, Zero};
 
 use crate::real::{Cmp, Real};
 
+mod exp;
 mod sincos;
 
 /// `N` values, one per simulated member (lane). `repr(transparent)`: a vector of `Lanes` is
@@ -216,7 +217,7 @@ impl<const N: usize> Real for Lanes<N> {
     }
     #[inline(always)]
     fn exp(self) -> Self {
-        self.map(<f64 as Real>::exp)
+        Self(exp::exp(self.0))
     }
     #[inline(always)]
     fn ln(self) -> Self {

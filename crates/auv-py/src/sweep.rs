@@ -58,6 +58,18 @@ pub fn sweep_rows<'py>(
             .map_or_else(rayon::current_num_threads, |p| p.current_num_threads());
         let batch = BATCH_PER_THREAD * threads as u64;
 
+        let group = plan.group_lanes() as u64;
+        if let Some(why) = plan.lanes_blocked() {
+            let msg =
+                std::ffi::CString::new(format!("runs one at a time, not in SIMD lanes: {why}"))
+                    .unwrap_or_default();
+            PyErr::warn(
+                py,
+                &py.get_type::<pyo3::exceptions::PyUserWarning>(),
+                &msg,
+                1,
+            )?;
+        }
         let n = (stop - start) as usize;
         let mut values = Vec::with_capacity(n * ncol);
         let mut failures = Vec::with_capacity(n);
@@ -71,11 +83,13 @@ pub fn sweep_rows<'py>(
                 let work = |_: rayon::BroadcastContext<'_>| {
                     let mut mine = Vec::new();
                     loop {
-                        let i = counter.fetch_add(1, Ordering::Relaxed);
+                        // A group of runs, one per SIMD lane when the sweep runs in lanes.
+                        let i = counter.fetch_add(group, Ordering::Relaxed);
                         if i >= end {
                             break;
                         }
-                        mine.push(plan.run(seed, i, |_| true));
+                        let ids: Vec<u64> = (i..end.min(i + group)).collect();
+                        mine.extend(plan.run_group(seed, &ids, &|| false));
                     }
                     mine
                 };

@@ -471,6 +471,17 @@ pub fn execute(args: Args) -> CliResult {
         b.reset_eta();
         b
     };
+    // Runs in SIMD lanes when the scenario allows it (`AUV_SWEEP_LANES=0` runs them one by
+    // one, for comparison: the summary is the same bytes).
+    let lanes = traj.is_none()
+        && plan.group_lanes() > 1
+        && std::env::var_os("AUV_SWEEP_LANES").is_none_or(|v| v != "0");
+    let group = if lanes { plan.group_lanes() as u64 } else { 1 };
+    if !args.quiet
+        && let Some(why) = plan.lanes_blocked()
+    {
+        eprintln!("note: runs one at a time, not in SIMD lanes: {why}");
+    }
     let started = Instant::now();
     let meta = metadata(&loaded);
     let pool = rayon::ThreadPoolBuilder::new()
@@ -497,33 +508,61 @@ pub fn execute(args: Args) -> CliResult {
         s.spawn(move || {
             pool.broadcast(|_| {
                 let tx = tx.clone();
-                loop {
+                'work: loop {
                     if interrupt::requested() || failed_io.load(Ordering::Relaxed) {
                         break;
                     }
-                    let i = next.fetch_add(1, Ordering::Relaxed);
-                    if i >= runs {
+                    // A group of consecutive runs (one per SIMD lane, or one).
+                    let first = next.fetch_add(group, Ordering::Relaxed);
+                    if first >= runs {
                         break;
                     }
-                    if done.contains(i) {
+                    let ids: Vec<u64> = (first..runs.min(first + group))
+                        .filter(|&i| !done.contains(i))
+                        .collect();
+                    let Some(&last) = ids.last() else {
                         continue;
-                    }
-                    while i >= written.load(Ordering::Acquire) + WINDOW && !interrupt::requested() {
+                    };
+                    while last >= written.load(Ordering::Acquire) + WINDOW
+                        && !interrupt::requested()
+                    {
                         std::thread::sleep(Duration::from_millis(1));
                     }
-                    let outcome = match traj {
-                        None => Ok(plan.run(seed, i, |_| !abort_runs())),
-                        Some(fmt) => {
-                            write_trajectory(plan, runs_dir, i, fmt, seed, meta, &abort_runs)
+                    let outcomes: Vec<(u64, anyhow::Result<RunOutcome>)> = match traj {
+                        None if lanes => ids
+                            .iter()
+                            .copied()
+                            .zip(plan.run_group(seed, &ids, &abort_runs).into_iter().map(Ok))
+                            .collect(),
+                        None => ids
+                            .iter()
+                            .map(|&i| (i, Ok(plan.run(seed, i, |_| !abort_runs()))))
+                            .collect(),
+                        Some(fmt) => ids
+                            .iter()
+                            .map(|&i| {
+                                let o = write_trajectory(
+                                    plan,
+                                    runs_dir,
+                                    i,
+                                    fmt,
+                                    seed,
+                                    meta,
+                                    &abort_runs,
+                                );
+                                (i, o)
+                            })
+                            .collect(),
+                    };
+                    for (i, outcome) in outcomes {
+                        let msg = match outcome {
+                            Ok(o) if o.stopped => continue,
+                            Ok(o) => Ok(row(&o)),
+                            Err(e) => Err(format!("{e:#}")),
+                        };
+                        if tx.send((i, msg)).is_err() {
+                            break 'work;
                         }
-                    };
-                    let msg = match outcome {
-                        Ok(o) if o.stopped => continue,
-                        Ok(o) => Ok(row(&o)),
-                        Err(e) => Err(format!("{e:#}")),
-                    };
-                    if tx.send((i, msg)).is_err() {
-                        break;
                     }
                 }
             });

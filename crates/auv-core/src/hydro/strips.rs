@@ -69,16 +69,24 @@ impl StripSums {
         // `j`: the number of stations before the sign change, with `sign` the sign of the
         // others (that of `s`, as `a_i` grows with `i` when `s > 0`). Stations i < t, where
         // `a` vanishes at `i = t`, come first: j = ceil(t) clamped to the stations.
-        let (sign, j) = if sr != 0.0 {
-            let t = (-(cr + sr * self.x0) / (sr * self.dx)).clamp(0.0, self.stations);
-            let whole = t as u64 as f64;
-            let j = if t > whole { whole + 1.0 } else { whole };
-            (if sr > 0.0 { 1.0 } else { -1.0 }, j)
-        } else if cr >= 0.0 {
-            (1.0, 0.0)
+        //
+        // Written without branches on the values (every choice a selection of computed
+        // values), so that lanes compute it together: for `sr = 0` the quotient is not
+        // finite, and the selection drops it.
+        let t = (-(cr + sr * self.x0) / (sr * self.dx)).clamp(0.0, self.stations);
+        // `t` lies in `[0, N + 1]` or is NaN (taken as 0 by both conversions); below 2^31
+        // the 32-bit conversion, which vector units have, gives the same whole number.
+        let whole = if self.stations < 2_147_483_648.0 {
+            t as i32 as f64
         } else {
-            (1.0, self.stations)
+            t as u64 as f64
         };
+        let j_t = if t > whole { whole + 1.0 } else { whole };
+        let sign_t = if sr > 0.0 { 1.0 } else { -1.0 };
+        let j_0 = if cr >= 0.0 { 0.0 } else { self.stations };
+        let moving = sr != 0.0;
+        let sign = if moving { sign_t } else { 1.0 };
+        let j = if moving { j_t } else { j_0 };
         let p = self.partial(j);
         core::array::from_fn(|k| sign * (self.total[k] - 2.0 * p[k]))
     }
@@ -87,7 +95,11 @@ impl StripSums {
     #[inline(always)]
     pub fn sums<T: Real>(&self, c: T, s: T) -> (T, T) {
         // The weights depend on the values of `c` and `s` (per lane for lanes).
-        let d = c.coef_from_re2(s, |cr, sr| self.weights(cr, sr));
+        let d = c.coef_from_re2(
+            s,
+            #[inline(always)]
+            |cr, sr| self.weights(cr, sr),
+        );
         let (cc, cs, ss) = (c * c, c * s * 2.0, s * s);
         (
             cc.mul_coef(d[0]) + cs.mul_coef(d[1]) + ss.mul_coef(d[2]),

@@ -251,6 +251,9 @@ impl<X: OdeState, const S: usize, M: Method<S>> ExplicitRk<X, S, M> {
         sys.rhs(t + tab.c[i] * h, &self.tmp, u, &mut self.k[i]);
     }
 
+    // Always inlined, as `step`: a caller compiled for more instructions (the sweep's AVX2
+    // lanes) then gets the whole step, the model's right-hand side included, in its code.
+    #[inline(always)]
     fn fixed_step<Sys: System<State = X>>(
         &mut self,
         sys: &Sys,
@@ -470,6 +473,7 @@ impl<X: OdeState, const S: usize, M: Method<S>> ExplicitRk<X, S, M> {
 }
 
 impl<X: OdeState, const S: usize, M: Method<S>> Integrator<X> for ExplicitRk<X, S, M> {
+    #[inline(always)]
     fn step<Sys: System<State = X>>(
         &mut self,
         sys: &Sys,

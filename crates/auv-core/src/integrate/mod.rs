@@ -182,6 +182,27 @@ pub fn simulate<S, I, Src, F>(
     x: &mut S::State,
     src: &mut Src,
     sample_times: &[f64],
+    out: F,
+) -> Result<(), Error>
+where
+    S: System,
+    I: Integrator<S::State>,
+    Src: InputSource<S>,
+    F: FnMut(usize, f64, &S::State, &S::Input),
+{
+    simulate_inline(sys, integ, t0, x, src, sample_times, out)
+}
+
+/// [`simulate`], always inlined: a caller compiled for more instructions (the sweep's AVX2
+/// lanes) gets the whole simulation in its code.
+#[inline(always)]
+pub fn simulate_inline<S, I, Src, F>(
+    sys: &S,
+    integ: &mut I,
+    t0: f64,
+    x: &mut S::State,
+    src: &mut Src,
+    sample_times: &[f64],
     mut out: F,
 ) -> Result<(), Error>
 where

@@ -20,7 +20,7 @@ use super::build::{IntegratorChoice, NU, NX, Scenario};
 use super::closed_loop::FeedbackLoop;
 use super::metrics::MetricState;
 use super::run::{CHUNK, fill_row};
-use crate::integrate::{InputSource, Rk4, simulate};
+use crate::integrate::{InputSource, Rk4, simulate_inline};
 use crate::lanes::Lanes;
 use crate::system::System;
 use crate::vehicle::{MemberConsts, Vehicle};
@@ -106,7 +106,9 @@ fn compatible(members: &[Scenario]) -> bool {
 }
 
 /// Runs the `L` scenarios `members` together, feeding member `l`'s output rows to its metric
-/// states `states[l]`; `stop` is asked before each chunk of samples.
+/// states `states[l]`; `stop` is asked before each chunk of samples. Always inlined, down to
+/// the right-hand side, so that the AVX2 caller's code holds all of it.
+#[inline(always)]
 pub(super) fn run_together<const L: usize>(
     members: &mut [Scenario],
     states: &mut [Vec<MetricState<'_>>],
@@ -166,7 +168,7 @@ pub(super) fn run_together<const L: usize>(
             mismatch: Cell::new(false),
         };
         let mut apart = false;
-        let res = simulate(
+        let res = simulate_inline(
             &sys,
             &mut integ,
             t0,

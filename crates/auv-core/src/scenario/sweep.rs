@@ -422,7 +422,7 @@ impl SweepPlan {
                 return unsafe { self.run_group_avx2(seed, runs, stop) };
             }
         }
-        self.run_alone(seed, runs, stop)
+        self.run_each(seed, runs, stop)
     }
 
     /// Members per group of [`SweepPlan::run_group`] on this processor (1: one by one).
@@ -444,7 +444,8 @@ impl SweepPlan {
         self.run_group_in::<4>(seed, runs, stop)
     }
 
-    fn run_alone(&self, seed: u64, runs: &[u64], stop: &dyn Fn() -> bool) -> Vec<RunOutcome> {
+    /// Runs the members `runs` one by one ([`SweepPlan::run`], `stop` asked at every row).
+    pub fn run_each(&self, seed: u64, runs: &[u64], stop: &dyn Fn() -> bool) -> Vec<RunOutcome> {
         runs.iter()
             .map(|&r| self.run(seed, r, |_| !stop()))
             .collect()
@@ -474,7 +475,7 @@ impl SweepPlan {
                 }
             }
             if scenarios.len() < group.len() || self.lanes_blocked().is_some() {
-                out.extend(self.run_alone(seed, group, stop));
+                out.extend(self.run_each(seed, group, stop));
                 continue;
             }
             while scenarios.len() < L {
@@ -496,7 +497,7 @@ impl SweepPlan {
                     o.stopped = true;
                     o
                 })),
-                super::lanes::Together::Apart => out.extend(self.run_alone(seed, group, stop)),
+                super::lanes::Together::Apart => out.extend(self.run_each(seed, group, stop)),
             }
         }
         out
