@@ -17,7 +17,7 @@ fn summary(dir: &Path) -> String {
 }
 
 #[test]
-fn identical_results_whatever_the_number_of_jobs() {
+fn identical_results_whatever_the_number_of_jobs_and_lanes() {
     let tmp = tempfile::tempdir().unwrap();
     let s = scenario("remus100_turn_current.toml");
     let s = s.to_str().unwrap();
@@ -31,8 +31,20 @@ fn identical_results_whatever_the_number_of_jobs() {
         assert!(o.status.success(), "{}", stderr(&o));
         texts.push(summary(&tmp.path().join(&out)));
     }
+    // One run at a time instead of SIMD lanes (where the processor has them): the same bytes.
+    let o = auv()
+        .current_dir(tmp.path())
+        .env("AUV_SWEEP_LANES", "0")
+        .args([
+            "sweep", s, "--runs", "60", "--jobs", "1", "-o", "scalar", "-q",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    texts.push(summary(&tmp.path().join("scalar")));
     assert_eq!(texts[0], texts[1]);
     assert_eq!(texts[0], texts[2]);
+    assert_eq!(texts[0], texts[3], "lanes and one run at a time");
     // The header: run, status, drawn parameters by path, metrics by name, reason.
     let t = Table::read(&tmp.path().join("j1/summary.csv"));
     assert_eq!(

@@ -17,6 +17,7 @@ use num_traits::{One, Zero};
 
 use crate::real::{Cmp, Real};
 
+mod atan2;
 mod exp;
 mod sincos;
 
@@ -229,7 +230,7 @@ impl<const N: usize> Real for Lanes<N> {
     }
     #[inline(always)]
     fn atan2(self, x: Self) -> Self {
-        self.zip(x, <f64 as Real>::atan2)
+        Self(atan2::atan2(self.0, x.0))
     }
     #[inline(always)]
     fn asin(self) -> Self {
