@@ -10,8 +10,9 @@
 //! `2^-27`), every lane calls `libm::atan2` itself. Tested against `libm::atan2` over
 //! arguments of every magnitude and sign and the special values.
 
-// The constants of libm's atan.rs and atan2.rs (the digits are libm's).
-#[allow(clippy::excessive_precision)]
+// The constants of libm's atan.rs and atan2.rs (the digits are libm's; two round to pi/4
+// and pi/2).
+#[allow(clippy::excessive_precision, clippy::approx_constant)]
 const ATANHI: [f64; 4] = [
     4.63647609000806093515e-01,
     7.85398163397448278999e-01,
