@@ -221,7 +221,20 @@ fn main() {
         "peak RSS: {rss_small} KiB at {small} runs, {rss2} KiB at {runs} runs (ratio {mem:.3}, target within 10 %); --jobs 1: {rss1} KiB"
     );
     let ok = eff >= 0.9 && (mem - 1.0).abs() <= 0.1;
-    println!("{}", if ok { "targets met" } else { "TARGETS MISSED" });
+    println!(
+        "{}",
+        if ok {
+            "jobs and memory targets met"
+        } else {
+            "JOBS OR MEMORY TARGETS MISSED"
+        }
+    );
+    if r1 / rs < 3.0 {
+        println!(
+            "LANES TARGET MISSED: {:.2}x the scalar sweep (issue 18 asks 3x)",
+            r1 / rs
+        );
+    }
     if strict && !ok {
         std::process::exit(1);
     }

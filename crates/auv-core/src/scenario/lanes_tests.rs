@@ -224,3 +224,53 @@ fn diverging_members_leave_the_lanes_with_their_own_error() {
     assert!(out.iter().any(|o| o.failure.is_none()), "some members run");
     assert!(!together::<4>(&plan));
 }
+
+#[test]
+fn every_shipped_scenario_runs_in_lanes_as_alone() {
+    // Each shipped scenario (every shipped vehicle kind: fins, thrusters, a commanded wrench,
+    // PID, zig-zag, logged-style steps) with its heading and a current dispersed.
+    let dir = root("scenarios");
+    let mut together_count = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        let spec: ScenarioSpec = toml::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        let spec = with_sweep(
+            spec,
+            r#"
+            [[disperse]]
+            path = "initial.psi_deg"
+            dist = "normal"
+            std = 20.0
+            [[disperse]]
+            path = "current.speed_mps"
+            dist = "uniform"
+            low = 0.05
+            high = 0.4
+            [[metric]]
+            name = "x_final"
+            channel = "x"
+            kind = "final"
+            [[metric]]
+            name = "q_max"
+            channel = "q"
+            kind = "max_abs"
+            "#,
+        );
+        // Vehicles of the decoupled subsystem models (HUGIN 4500's steering) have no sweep.
+        let text = std::fs::read_to_string(root(&std::format!("vehicles/{}.toml", spec.vehicle)))
+            .expect("a shipped vehicle");
+        let Ok(params) = toml::from_str::<VehicleParams>(&text) else {
+            continue;
+        };
+        let plan = SweepPlan::new(&spec, &params, None).expect("sweep plan");
+        check_plan(&plan, 5);
+        if plan.lanes_blocked().is_none() {
+            assert!(together::<4>(&plan), "{path:?} runs in lanes");
+            together_count += 1;
+        }
+    }
+    assert!(
+        together_count >= 10,
+        "{together_count} scenarios ran in lanes"
+    );
+}

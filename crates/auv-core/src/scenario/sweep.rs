@@ -417,9 +417,18 @@ impl SweepPlan {
             if crate::integrate::ensemble::Width::detect()
                 == crate::integrate::ensemble::Width::Avx2
             {
-                // SAFETY: the processor has AVX2 (detected above).
-                #[allow(unsafe_code)]
-                return unsafe { self.run_group_avx2(seed, runs, stop) };
+                // A model branch not written as a lane-wise choice panics (`Lanes::re`) rather
+                // than give one lane's branch to all: its runs then go one by one.
+                let lanes = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    // SAFETY: the processor has AVX2 (detected above).
+                    #[allow(unsafe_code)]
+                    unsafe {
+                        self.run_group_avx2(seed, runs, stop)
+                    }
+                }));
+                if let Ok(outcomes) = lanes {
+                    return outcomes;
+                }
             }
         }
         self.run_each(seed, runs, stop)
